@@ -1,0 +1,5 @@
+add_executable(bench_pyramid bench_pyramid.cpp)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(bench_pyramid PRIVATE cgal_wm::cgal_wm nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_pyramid PRIVATE CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")
+cgal_wm_enable_warnings(bench_pyramid)

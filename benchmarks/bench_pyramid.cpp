@@ -1,0 +1,145 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+//
+// bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R]
+//
+// Builds the pyramid of MESH (optionally Loop-subdivided K times first) down to
+// COARSE_VERTICES (default: a tenth of the vertices) and, in the same run and on a copy of the
+// same mesh, plain CGAL edge_collapse to the same vertex count with the same Garland-Heckbert
+// cost and half-edge placement. Prints one JSON object; times are medians over R runs.
+
+#include <cgal_wm/pyramid.h>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/bbox.h>
+#include <CGAL/Subdivision_method_3/subdivision_methods_3.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/GarlandHeckbert_plane_policies.h>
+#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
+
+#include <nlohmann/json.hpp>
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <string>
+#include <vector>
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<K::Point_3>;
+namespace SMS = CGAL::Surface_mesh_simplification;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double median(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double peak_memory_mb()
+{
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.; // ru_maxrss is in KiB on Linux
+}
+
+// Counts removed vertices so that the baseline stops at the same vertex count as the pyramid.
+struct Counting_visitor : SMS::Edge_collapse_visitor_base<Mesh> {
+  std::size_t* current;
+  void OnCollapsed(const SMS::Edge_profile<Mesh>&, Mesh::Vertex_index) { --*current; }
+};
+
+double plain_edge_collapse_seconds(const Mesh& input, std::size_t target)
+{
+  Mesh sm = input;
+  std::size_t current = sm.number_of_vertices();
+  const auto t0 = std::chrono::steady_clock::now();
+  SMS::GarlandHeckbert_plane_policies<Mesh, K> gh(sm);
+  cgal_wm::internal::Half_edge_placement<SMS::GarlandHeckbert_plane_policies<Mesh, K>> placement{&gh, !CGAL::is_closed(sm)};
+  cgal_wm::internal::Vertex_count_stop stop{&current, target};
+  Counting_visitor visitor;
+  visitor.current = &current;
+  SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(gh).get_placement(placement).visitor(visitor));
+  return seconds_since(t0);
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+  std::vector<std::string> positional;
+  unsigned loop = 0, repeat = 3;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--loop" && i + 1 < argc) loop = unsigned(std::stoul(argv[++i]));
+    else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1u, unsigned(std::stoul(argv[++i])));
+    else if (a == "--help" || a == "-h") {
+      std::cout << "usage: bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R]\n";
+      return 0;
+    } else positional.push_back(a);
+  }
+  if (positional.empty() || positional.size() > 2) {
+    std::cerr << "usage: bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R]\n";
+    return 2;
+  }
+  Mesh mesh;
+  if (!CGAL::IO::read_polygon_mesh(positional[0], mesh) || mesh.is_empty()) {
+    std::cerr << "bench_pyramid: cannot read a triangle mesh from " << positional[0] << "\n";
+    return 2;
+  }
+  if (loop) CGAL::Subdivision_method_3::Loop_subdivision(mesh, CGAL::parameters::number_of_iterations(loop));
+  const std::size_t n = mesh.number_of_vertices();
+  const std::size_t coarse = positional.size() > 1 ? std::stoul(positional[1]) : std::max<std::size_t>(4, n / 10);
+
+  try {
+    std::vector<double> build, collapse, synth;
+    double roundtrip = 0., memory = 0.;
+    std::size_t reached = 0;
+    const auto bb = CGAL::Polygon_mesh_processing::bbox(mesh);
+    const double diag = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
+                                  CGAL::square(bb.zmax() - bb.zmin()));
+    for (unsigned r = 0; r < repeat; ++r) {
+      auto t0 = std::chrono::steady_clock::now();
+      const auto pyr = cgal_wm::build_pyramid(mesh, coarse);
+      build.push_back(seconds_since(t0));
+      reached = pyr.coarse_vertex_count();
+      t0 = std::chrono::steady_clock::now();
+      const auto back = pyr.synthesize(pyr.original_analysis());
+      synth.push_back(seconds_since(t0));
+      if (r == 0) {
+        memory = peak_memory_mb();
+        const auto& orig = pyr.original_positions();
+        for (std::size_t i = 0; i < orig.size(); ++i)
+          roundtrip = std::max(roundtrip, std::sqrt(CGAL::squared_distance(orig[i], back[i])) / diag);
+      }
+      collapse.push_back(plain_edge_collapse_seconds(mesh, reached));
+    }
+    nlohmann::json out;
+    out["mesh"] = positional[0];
+    out["loop_subdivisions"] = loop;
+    out["vertices"] = n;
+    out["coarse_vertices"] = reached;
+    out["requested_coarse_vertices"] = coarse;
+    out["runs"] = repeat;
+    out["build_seconds"] = median(build);
+    out["edge_collapse_seconds"] = median(collapse);
+    out["ratio"] = median(build) / median(collapse);
+    out["synthesis_seconds"] = median(synth);
+    out["roundtrip_error"] = roundtrip;
+    out["peak_memory_mb"] = memory;
+    std::cout << out.dump() << std::endl;
+  } catch (const cgal_wm::Error& e) {
+    std::cerr << "bench_pyramid: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

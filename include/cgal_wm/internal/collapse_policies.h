@@ -1,0 +1,128 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef CGAL_WM_INTERNAL_COLLAPSE_POLICIES_H
+#define CGAL_WM_INTERNAL_COLLAPSE_POLICIES_H
+
+// Policies for CGAL::Surface_mesh_simplification::edge_collapse that turn it into the
+// half-edge collapse ordering of the pyramid (docs/algorithm.md §3): a placement that keeps
+// one endpoint, a triangle-quality filter and a stop predicate on the vertex count.
+
+#include <cgal_wm/relaxation.h>
+
+#include <CGAL/boost/graph/helpers.h>
+
+#include <boost/optional.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+namespace cgal_wm {
+namespace internal {
+
+// Half-edge placement: returns the endpoint at which the cost functor (the Garland-Heckbert
+// quadric of the pair) is smaller. When exactly one endpoint is on the border it is the one
+// kept, so that the border polygon only loses vertices and never moves inwards.
+// `has_border` is false for a closed mesh (collapses never open one), which skips the test.
+template <typename Cost>
+struct Half_edge_placement {
+  const Cost* cost;
+  bool has_border = true;
+
+  template <typename Profile>
+  boost::optional<typename Profile::Point> operator()(const Profile& p) const
+  {
+    if (has_border) {
+      const bool b0 = bool(CGAL::is_border(p.v0(), p.surface_mesh()));
+      const bool b1 = bool(CGAL::is_border(p.v1(), p.surface_mesh()));
+      if (b0 != b1) return b0 ? p.p0() : p.p1();
+    }
+    const auto c0 = (*cost)(p, boost::optional<typename Profile::Point>(p.p0()));
+    const auto c1 = (*cost)(p, boost::optional<typename Profile::Point>(p.p1()));
+    if (!c0 && !c1) return boost::none;
+    if (!c1) return p.p0();
+    if (!c0) return p.p1();
+    return (*c0 <= *c1) ? p.p0() : p.p1();
+  }
+};
+
+// Refuses collapses that would fold a surviving triangle (normal turned by more than
+// `max_normal_change`) or create a needle or cap: a new triangle whose smallest angle is below
+// both `min_angle` and the smallest angle of the triangles around the edge before the collapse
+// (so a mesh that starts with bad triangles can still be simplified).
+struct Quality_filter {
+  double cos_min_angle = 0.98480775301220802; // cos(10 degrees)
+  double cos_max_normal_change = 0.5;
+
+  // Cosine of the smallest angle of triangle abc (the largest corner cosine); 1 when degenerate.
+  static double smallest_angle_cosine(const std::array<double, 3>& a, const std::array<double, 3>& b,
+                                      const std::array<double, 3>& c)
+  {
+    const std::array<double, 3>* p[3] = {&a, &b, &c};
+    double m = -1.;
+    for (int i = 0; i < 3; ++i) {
+      const auto u = sub(*p[(i + 1) % 3], *p[i]);
+      const auto v = sub(*p[(i + 2) % 3], *p[i]);
+      const double l = std::sqrt(dot(u, u) * dot(v, v));
+      if (!(l > 0.)) return 1.;
+      m = std::max(m, dot(u, v) / l);
+    }
+    return m;
+  }
+
+  static std::array<double, 3> normal(const std::array<double, 3>& a, const std::array<double, 3>& b,
+                                      const std::array<double, 3>& c)
+  {
+    const auto u = sub(b, a), v = sub(c, a);
+    return {{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]}};
+  }
+
+  template <typename Profile>
+  boost::optional<typename Profile::Point>
+  operator()(const Profile& p, const boost::optional<typename Profile::Point>& placement) const
+  {
+    if (!placement) return placement;
+    const auto target = to_array(*placement);
+    const auto vpm = p.vertex_point_map();
+    // The limit is the stricter of the requested angle and the worst angle already there.
+    double limit = cos_min_angle;
+    for (const auto& t : p.triangles())
+      limit = std::max(limit, smallest_angle_cosine(to_array(get(vpm, t.v0)), to_array(get(vpm, t.v1)),
+                                                    to_array(get(vpm, t.v2))));
+    for (const auto& t : p.triangles()) {
+      const auto vs = {t.v0, t.v1, t.v2};
+      int on_edge = 0;
+      for (auto v : vs) on_edge += (v == p.v0() || v == p.v1());
+      if (on_edge != 1) continue; // a face removed by the collapse
+      std::array<double, 3> before[3], after[3];
+      int i = 0;
+      for (auto v : vs) {
+        before[i] = to_array(get(vpm, v));
+        after[i] = (v == p.v0() || v == p.v1()) ? target : before[i];
+        ++i;
+      }
+      const auto nb = normal(before[0], before[1], before[2]);
+      const auto na = normal(after[0], after[1], after[2]);
+      const double la = norm(na), lb = norm(nb);
+      if (!(la > 0.)) return boost::none;
+      if (lb > 0. && dot(na, nb) < cos_max_normal_change * la * lb) return boost::none;
+      if (smallest_angle_cosine(after[0], after[1], after[2]) > limit) return boost::none;
+    }
+    return placement;
+  }
+};
+
+// Stops once the mesh has `target` vertices; `current` is kept up to date by the visitor.
+struct Vertex_count_stop {
+  const std::size_t* current;
+  std::size_t target;
+  template <typename FT, typename Profile>
+  bool operator()(const FT&, const Profile&, std::size_t, std::size_t) const
+  {
+    return *current <= target;
+  }
+};
+
+} // namespace internal
+} // namespace cgal_wm
+
+#endif // CGAL_WM_INTERNAL_COLLAPSE_POLICIES_H

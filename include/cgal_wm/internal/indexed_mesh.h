@@ -1,0 +1,134 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef CGAL_WM_INTERNAL_INDEXED_MESH_H
+#define CGAL_WM_INTERNAL_INDEXED_MESH_H
+
+// Conversion between a user's FaceGraph and the index-based data that the algorithms keep:
+// vertex i is the i-th vertex of `vertices(tm)`, faces are triples of such indices. Input
+// validation lives here too, so that every entry point reports bad meshes the same way.
+
+#include <cgal_wm/exceptions.h>
+
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/Euler_operations.h>
+#include <CGAL/boost/graph/helpers.h>
+#include <CGAL/boost/graph/iterator.h>
+#include <CGAL/boost/graph/properties.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cgal_wm {
+namespace internal {
+
+using Index = std::uint32_t;
+using Face_indices = std::array<Index, 3>;
+
+// Vertex -> index map of `tm` in the order of `vertices(tm)`, as a dynamic property map
+// (works for every FaceGraph, including Polyhedron_3 without ids).
+template <typename FaceGraph>
+auto make_vertex_indices(const FaceGraph& tm)
+{
+  auto vim = get(CGAL::dynamic_vertex_property_t<Index>(), tm);
+  Index i = 0;
+  for (auto v : vertices(tm)) put(vim, v, i++);
+  return vim;
+}
+
+template <typename FaceGraph, typename VertexPointMap, typename Point>
+std::vector<Point> read_positions(const FaceGraph& tm, const VertexPointMap& vpm)
+{
+  std::vector<Point> out;
+  out.reserve(static_cast<std::size_t>(std::distance(vertices(tm).first, vertices(tm).second)));
+  for (auto v : vertices(tm)) {
+    const auto& p = get(vpm, v);
+    out.emplace_back(p.x(), p.y(), p.z());
+  }
+  return out;
+}
+
+// Faces of `tm` as index triples, in the order of `faces(tm)`.
+template <typename FaceGraph, typename VertexIndexMap>
+std::vector<Face_indices> read_faces(const FaceGraph& tm, const VertexIndexMap& vim)
+{
+  std::vector<Face_indices> out;
+  for (auto f : faces(tm)) {
+    Face_indices t{};
+    int n = 0;
+    for (auto v : CGAL::vertices_around_face(halfedge(f, tm), tm)) {
+      if (n < 3) t[n] = get(vim, v);
+      ++n;
+    }
+    if (n != 3)
+      throw Invalid_mesh_error("cgal_wm: the mesh has a face with " + std::to_string(n) +
+                               " vertices; only triangle meshes are supported "
+                               "(triangulate it first, e.g. with "
+                               "CGAL::Polygon_mesh_processing::triangulate_faces)");
+    out.push_back(t);
+  }
+  return out;
+}
+
+// Checks what every algorithm of the library needs of an input mesh and throws
+// Invalid_mesh_error naming the first problem found.
+template <typename FaceGraph>
+void check_input_mesh(const FaceGraph& tm)
+{
+  const auto nv = std::distance(vertices(tm).first, vertices(tm).second);
+  if (nv == 0 || faces(tm).first == faces(tm).second)
+    throw Invalid_mesh_error("cgal_wm: the mesh is empty (no vertices or no faces)");
+  if (nv > static_cast<decltype(nv)>(UINT32_MAX - 1))
+    throw Invalid_mesh_error("cgal_wm: more than 2^32-2 vertices are not supported");
+  if (!CGAL::is_triangle_mesh(tm))
+    throw Invalid_mesh_error("cgal_wm: the mesh has non-triangular faces; triangulate it first "
+                             "(e.g. CGAL::Polygon_mesh_processing::triangulate_faces)");
+  std::size_t isolated = 0, non_manifold = 0;
+  for (auto v : vertices(tm)) {
+    if (halfedge(v, tm) == boost::graph_traits<FaceGraph>::null_halfedge()) {
+      ++isolated;
+      continue;
+    }
+    // In a halfedge structure a non-manifold vertex shows as an umbrella with several border
+    // gaps (a pinch): count the border halfedges around it.
+    int gaps = 0;
+    for (auto h : CGAL::halfedges_around_target(v, tm)) gaps += CGAL::is_border(h, tm) ? 1 : 0;
+    if (gaps > 1) ++non_manifold;
+  }
+  if (isolated)
+    throw Invalid_mesh_error("cgal_wm: the mesh has " + std::to_string(isolated) +
+                             " isolated vertices; remove them first (e.g. "
+                             "CGAL::Polygon_mesh_processing::remove_isolated_vertices)");
+  if (non_manifold)
+    throw Invalid_mesh_error("cgal_wm: the mesh has " + std::to_string(non_manifold) +
+                             " non-manifold vertices; repair it first (e.g. "
+                             "CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices)");
+}
+
+// Builds a Surface_mesh whose vertex i is vertex i of the indexed input. Throws when the faces
+// do not form an oriented 2-manifold.
+template <typename Point>
+CGAL::Surface_mesh<Point> make_surface_mesh(const std::vector<Point>& points,
+                                            const std::vector<Face_indices>& faces_)
+{
+  using SM = CGAL::Surface_mesh<Point>;
+  SM sm;
+  sm.reserve(static_cast<typename SM::size_type>(points.size()),
+             static_cast<typename SM::size_type>(3 * faces_.size() / 2 + 3),
+             static_cast<typename SM::size_type>(faces_.size()));
+  for (const auto& p : points) sm.add_vertex(p);
+  for (const auto& f : faces_) {
+    const auto fd = sm.add_face(typename SM::Vertex_index(f[0]), typename SM::Vertex_index(f[1]),
+                                typename SM::Vertex_index(f[2]));
+    if (fd == SM::null_face())
+      throw Invalid_mesh_error("cgal_wm: the faces do not form an oriented 2-manifold "
+                               "(a non-manifold edge or inconsistent orientation)");
+  }
+  return sm;
+}
+
+} // namespace internal
+} // namespace cgal_wm
+
+#endif // CGAL_WM_INTERNAL_INDEXED_MESH_H

@@ -1,0 +1,22 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# Catch2's main() lives in its own library so it is compiled only once.
+add_library(cgal_wm_catch_main STATIC catch_main.cpp)
+target_link_libraries(cgal_wm_catch_main PUBLIC Catch2::Catch2)
+target_compile_features(cgal_wm_catch_main PUBLIC cxx_std_17)
+
+set(CGAL_WM_TEST_SOURCES
+  test_relaxation.cpp
+  test_pyramid.cpp
+)
+
+add_executable(cgal_wm_tests ${CGAL_WM_TEST_SOURCES})
+target_link_libraries(cgal_wm_tests PRIVATE cgal_wm::cgal_wm cgal_wm_catch_main)
+target_compile_definitions(cgal_wm_tests PRIVATE
+  CGAL_WM_TEST_DATA_DIR="${CGAL_WM_TEST_DATA_DIR}"
+  CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")
+cgal_wm_enable_warnings(cgal_wm_tests)
+
+# One ctest entry per TEST_CASE.
+catch_discover_tests(cgal_wm_tests)

@@ -1,0 +1,27 @@
+// Smallest possible user of an installed cgal_wm.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/generators.h>
+#include <CGAL/subdivision_method_3.h>
+
+#include <cgal_wm/pyramid.h>
+
+#include <iostream>
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+
+int main()
+{
+  Mesh sm;
+  CGAL::make_icosahedron(sm, Point(0, 0, 0), 1.0);
+  CGAL::Subdivision_method_3::Loop_subdivision(
+      sm, CGAL::parameters::number_of_iterations(1));
+  std::cout << "input mesh: " << num_vertices(sm) << " vertices\n";
+
+  auto pyr = cgal_wm::build_pyramid(sm, 20);
+  const auto coarse = pyr.coarse_vertex_count();
+  std::cout << "coarse level: " << coarse << " vertices\n";
+  return coarse == 20 ? 0 : 1;
+}

@@ -1,0 +1,289 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+// The promises of docs/algorithm.md section 3: exact reconstruction, replay, linearity,
+// determinism, genericity and clear errors.
+
+#include "test_util.h"
+
+#include <cgal_wm/pyramid.h>
+
+#include <CGAL/boost/graph/generators.h>
+#include <CGAL/boost/graph/helpers.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+
+#include <map>
+#include <random>
+
+using test::K;
+using test::Mesh;
+using test::Point;
+
+namespace {
+
+std::vector<Point> random_positions(std::size_t n, unsigned seed)
+{
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-1., 1.);
+  std::vector<Point> out;
+  for (std::size_t i = 0; i < n; ++i) out.emplace_back(u(gen), u(gen), u(gen));
+  return out;
+}
+
+// High-frequency energy: sum of squared residuals p - R p of the relaxation operator, with
+// weights fixed from the reference mesh's geometry.
+double roughness(const Mesh& m, const Mesh& reference)
+{
+  double r = 0.;
+  for (auto v : vertices(m)) {
+    K::Vector_3 acc = m.point(v) - CGAL::ORIGIN;
+    for (const auto& [u, w] : cgal_wm::relaxation_weights(v, reference)) acc = acc - w * (m.point(u) - CGAL::ORIGIN);
+    r += acc.squared_length();
+  }
+  return r;
+}
+
+} // namespace
+
+TEST_CASE("synthesis of the analysis reproduces every test mesh to 1e-9 of the diagonal", "[pyramid]")
+{
+  for (const auto& name : test::all_meshes()) {
+    const Mesh m = test::load(name);
+    const std::size_t n = m.number_of_vertices();
+    for (std::size_t coarse : {n / 4, std::max<std::size_t>(n / 20, 60)}) {
+      const auto pyr = cgal_wm::build_pyramid(m, coarse);
+      INFO(name << " down to " << coarse);
+      CHECK(pyr.coarse_vertex_count() == coarse);
+      CHECK(pyr.number_of_steps() == n - coarse);
+      const auto back = pyr.synthesize(pyr.original_analysis());
+      const double err = test::max_distance(back, cgal_wm::get_positions(m)) / test::diagonal(m);
+      CHECK(err <= 1e-9);
+      // the relaxation weights of every recorded row sum to one
+      for (std::size_t r = 0; r < pyr.number_of_rows(); r += 7) {
+        double s = 0.;
+        for (const auto& e : pyr.row_weights(r)) s += e.second;
+        REQUIRE(s == Approx(1.).margin(1e-9));
+      }
+    }
+  }
+}
+
+TEST_CASE("replay of the original gives its own coarse mesh bit for bit", "[pyramid]")
+{
+  for (const std::string name : {"head", "elephant"}) {
+    const Mesh m = test::load(name);
+    const auto pyr = cgal_wm::build_pyramid(m, m.number_of_vertices() / 8);
+    const auto coarse = pyr.replay(pyr.original_positions());
+    const auto& ref = pyr.original_analysis().positions;
+    for (auto v : pyr.vertices_at(pyr.coarse_vertex_count())) REQUIRE(coarse[v] == ref[v]);
+    // through a mesh with the original's connectivity too
+    const auto via_mesh = cgal_wm::replay_analysis(pyr, m, pyr.coarse_vertex_count());
+    for (auto v : pyr.vertices_at(pyr.coarse_vertex_count())) REQUIRE(via_mesh[v] == ref[v]);
+  }
+}
+
+TEST_CASE("replay is linear in the positions", "[pyramid]")
+{
+  const Mesh m = test::load("fandisk");
+  const auto pyr = cgal_wm::build_pyramid(m, 600);
+  const auto& X = pyr.original_positions();
+  const auto Y = random_positions(X.size(), 11);
+  const double a = 0.7, b = -2.5;
+  std::vector<Point> Z;
+  for (std::size_t i = 0; i < X.size(); ++i)
+    Z.push_back(CGAL::ORIGIN + a * (X[i] - CGAL::ORIGIN) + b * (Y[i] - CGAL::ORIGIN));
+  const auto rx = pyr.replay(X), ry = pyr.replay(Y), rz = pyr.replay(Z);
+  double worst = 0., scale = 0.;
+  for (auto v : pyr.vertices_at(pyr.coarse_vertex_count())) {
+    const Point expected = CGAL::ORIGIN + a * (rx[v] - CGAL::ORIGIN) + b * (ry[v] - CGAL::ORIGIN);
+    worst = std::max(worst, std::sqrt(CGAL::squared_distance(expected, rz[v])));
+    scale = std::max(scale, std::sqrt((rz[v] - CGAL::ORIGIN).squared_length()));
+  }
+  CHECK(worst <= 1e-10 * scale);
+  // and an intermediate level obeys it as well
+  const std::size_t mid = 3000;
+  const auto mx = pyr.replay(X, mid), my = pyr.replay(Y, mid), mz = pyr.replay(Z, mid);
+  for (auto v : pyr.vertices_at(mid)) {
+    const Point expected = CGAL::ORIGIN + a * (mx[v] - CGAL::ORIGIN) + b * (my[v] - CGAL::ORIGIN);
+    REQUIRE(std::sqrt(CGAL::squared_distance(expected, mz[v])) <= 1e-10 * scale);
+  }
+}
+
+TEST_CASE("pyramids are deterministic run to run", "[pyramid]")
+{
+  const Mesh m = test::load("camel");
+  const auto p1 = cgal_wm::build_pyramid(m, 900);
+  const auto p2 = cgal_wm::build_pyramid(m, 900);
+  REQUIRE(p1.number_of_steps() == p2.number_of_steps());
+  for (std::size_t s = 0; s < p1.number_of_steps(); ++s) {
+    REQUIRE(p1.steps()[s].removed == p2.steps()[s].removed);
+    REQUIRE(p1.steps()[s].survivor == p2.steps()[s].survivor);
+  }
+  REQUIRE(p1.number_of_rows() == p2.number_of_rows());
+  for (std::size_t r = 0; r < p1.number_of_rows(); ++r) REQUIRE(p1.row_weights(r) == p2.row_weights(r));
+  REQUIRE(p1.original_analysis().details == p2.original_analysis().details);
+  REQUIRE(p1.original_analysis().positions == p2.original_analysis().positions);
+}
+
+TEST_CASE("the pyramid is generic: Polyhedron_3 gives the pyramid of Surface_mesh", "[pyramid][generic]")
+{
+  const Mesh sm = test::load("elephant");
+  test::Polyhedron poly = test::load<test::Polyhedron>("elephant");
+  const auto ps = cgal_wm::build_pyramid(sm, 300);
+  const auto pp = cgal_wm::build_pyramid(poly, 300);
+  REQUIRE(pp.number_of_steps() == ps.number_of_steps());
+  for (std::size_t s = 0; s < ps.number_of_steps(); ++s) {
+    REQUIRE(pp.steps()[s].removed == ps.steps()[s].removed);
+    REQUIRE(pp.steps()[s].survivor == ps.steps()[s].survivor);
+  }
+  // analysis, edit, synthesis and write-back on the Polyhedron itself
+  auto a = pp.original_analysis();
+  for (auto& d : a.details) d = d * 0.5;
+  cgal_wm::set_positions(poly, pp.synthesize(a));
+  const auto again = cgal_wm::replay_analysis(pp, poly, pp.coarse_vertex_count());
+  const auto smoothed_sm = ps.synthesize([&] {
+    auto b = ps.original_analysis();
+    for (auto& d : b.details) d = d * 0.5;
+    return b;
+  }());
+  CHECK(test::max_distance(cgal_wm::get_positions(poly), smoothed_sm) <= 1e-12 * test::diagonal(sm));
+  // replay through the Polyhedron equals replay of the same positions with the other pyramid
+  const auto on_sm = ps.replay(smoothed_sm);
+  for (auto v : pp.vertices_at(pp.coarse_vertex_count()))
+    CHECK(std::sqrt(CGAL::squared_distance(again[v], on_sm[v])) <= 1e-12 * test::diagonal(sm));
+  test::Polyhedron coarse;
+  const auto ids = cgal_wm::extract_level_mesh(pp, pp.original_analysis(), coarse);
+  CHECK(ids.size() == 300);
+  CHECK(coarse.size_of_vertices() == 300);
+  CHECK(coarse.is_valid());
+}
+
+TEST_CASE("multiresolution filtering and enhancement", "[pyramid]")
+{
+  const Mesh m = test::load("elephant");
+  const auto pyr = cgal_wm::build_pyramid(m, 400);
+  const auto& X = pyr.original_positions();
+  const std::size_t N = pyr.fine_vertex_count(), n0 = pyr.coarse_vertex_count();
+  // factor 1 is the identity
+  CHECK(test::max_distance(cgal_wm::scale_details(pyr, X, 1., n0, N), X) <= 1e-9 * test::diagonal(m));
+  Mesh filtered = m, enhanced = m;
+  cgal_wm::set_positions(filtered, cgal_wm::scale_details(pyr, X, 0., n0, N));
+  cgal_wm::set_positions(enhanced, cgal_wm::scale_details(pyr, X, 2., n0, N));
+  const double r = roughness(m, m), rf = roughness(filtered, m), re = roughness(enhanced, m);
+  INFO("roughness: original " << r << ", filtered " << rf << ", enhanced " << re);
+  CHECK(rf < r);
+  CHECK(re > r);
+  // a range that excludes the finest levels leaves the vertices present at its top untouched
+  // in their coarse-level values, and changes the mesh less than the full range does
+  const auto partial = cgal_wm::scale_details(pyr, X, 0., n0, 1000);
+  CHECK(test::max_distance(partial, X) > 0.);
+  CHECK_THROWS_AS(cgal_wm::scale_details(pyr, X, 0., 10, N), cgal_wm::Mismatch_error);
+}
+
+TEST_CASE("levels can be extracted as meshes", "[pyramid]")
+{
+  for (const std::string name : {"head", "elephant"}) {
+    const Mesh m = test::load(name);
+    const auto pyr = cgal_wm::build_pyramid(m, 200);
+    const int euler = int(m.number_of_vertices()) - int(m.number_of_edges()) + int(m.number_of_faces());
+    for (std::size_t level : {std::size_t(200), std::size_t(700), std::size_t(m.number_of_vertices())}) {
+      const auto a = pyr.analyze(pyr.original_positions(), level);
+      Mesh lm;
+      const auto ids = cgal_wm::extract_level_mesh(pyr, a, lm);
+      INFO(name << " level " << level);
+      CHECK(lm.number_of_vertices() == level);
+      CHECK(ids.size() == level);
+      CHECK(CGAL::is_valid_polygon_mesh(lm));
+      CHECK(CGAL::is_triangle_mesh(lm));
+      CHECK(CGAL::is_closed(lm) == CGAL::is_closed(m));
+      CHECK(int(lm.number_of_vertices()) - int(lm.number_of_edges()) + int(lm.number_of_faces()) == euler);
+      std::size_t i = 0;
+      for (auto v : vertices(lm)) CHECK(lm.point(v) == a.positions[ids[i++]]);
+    }
+  }
+  // border vertices only ever collapse along the border: the coarse border keeps its place
+  const Mesh head = test::load("head");
+  const auto pyr = cgal_wm::build_pyramid(head, 200);
+  Mesh coarse;
+  const auto ids = cgal_wm::extract_level_mesh(pyr, pyr.original_analysis(), coarse);
+  std::map<std::size_t, bool> fine_border;
+  for (auto v : vertices(head)) fine_border[v.idx()] = bool(CGAL::is_border(v, head));
+  std::size_t i = 0;
+  for (auto v : vertices(coarse)) {
+    if (CGAL::is_border(v, coarse)) CHECK(fine_border[ids[i]]);
+    ++i;
+  }
+}
+
+TEST_CASE("bad input gets a clear exception", "[pyramid][errors]")
+{
+  SECTION("empty mesh")
+  {
+    Mesh empty;
+    CHECK_THROWS_AS(cgal_wm::build_pyramid(empty, 1), cgal_wm::Invalid_mesh_error);
+  }
+  SECTION("non-triangle faces")
+  {
+    Mesh quads;
+    CGAL::make_hexahedron(Point(0, 0, 0), Point(1, 0, 0), Point(1, 1, 0), Point(0, 1, 0), Point(0, 1, 1),
+                          Point(0, 0, 1), Point(1, 0, 1), Point(1, 1, 1), quads);
+    CHECK_THROWS_WITH(cgal_wm::build_pyramid(quads, 4), Catch::Contains("non-triangular"));
+  }
+  SECTION("non-manifold vertex")
+  {
+    // two triangles that share only a vertex
+    Mesh bow;
+    const auto c = bow.add_vertex(Point(0, 0, 0));
+    const auto a1 = bow.add_vertex(Point(1, 0, 0)), b1 = bow.add_vertex(Point(1, 1, 0));
+    const auto a2 = bow.add_vertex(Point(-1, 0, 0)), b2 = bow.add_vertex(Point(-1, -1, 0));
+    bow.add_face(c, a1, b1);
+    bow.add_face(c, a2, b2);
+    CHECK_THROWS_WITH(cgal_wm::build_pyramid(bow, 3), Catch::Contains("non-manifold"));
+  }
+  SECTION("isolated vertex")
+  {
+    Mesh m = test::load("head");
+    m.add_vertex(Point(0, 0, 0));
+    CHECK_THROWS_WITH(cgal_wm::build_pyramid(m, 100), Catch::Contains("isolated"));
+  }
+  SECTION("zero-length edge")
+  {
+    Mesh m = test::load("head");
+    const auto e = *edges(m).begin();
+    m.point(target(e, m)) = m.point(source(e, m));
+    CHECK_THROWS_WITH(cgal_wm::build_pyramid(m, 100), Catch::Contains("zero-length"));
+  }
+  SECTION("requested level not below the vertex count")
+  {
+    const Mesh m = test::load("head");
+    CHECK_THROWS_AS(cgal_wm::build_pyramid(m, m.number_of_vertices()), cgal_wm::Invalid_mesh_error);
+    CHECK_THROWS_AS(cgal_wm::build_pyramid(m, m.number_of_vertices() + 5), cgal_wm::Invalid_mesh_error);
+    CHECK_THROWS_AS(cgal_wm::build_pyramid(m, 0), cgal_wm::Invalid_mesh_error);
+  }
+  SECTION("replay on the wrong data")
+  {
+    const Mesh m = test::load("head");
+    const auto pyr = cgal_wm::build_pyramid(m, 300);
+    CHECK_THROWS_AS(pyr.replay(std::vector<Point>(10)), cgal_wm::Mismatch_error);
+    CHECK_THROWS_AS(pyr.replay(pyr.original_positions(), 10), cgal_wm::Mismatch_error);
+    const Mesh other = test::load("elephant");
+    CHECK_THROWS_AS(cgal_wm::replay_analysis(pyr, other, 300), cgal_wm::Mismatch_error);
+    Mesh flipped = m; // same vertex count, different faces
+    CGAL::Polygon_mesh_processing::reverse_face_orientations(flipped);
+    CHECK_THROWS_AS(cgal_wm::replay_analysis(pyr, flipped, 300), cgal_wm::Mismatch_error);
+  }
+  SECTION("the errors share one base class")
+  {
+    Mesh empty;
+    CHECK_THROWS_AS(cgal_wm::build_pyramid(empty, 1), cgal_wm::Error);
+  }
+}
+
+TEST_CASE("a level that the quality filter cannot reach stops the pyramid early", "[pyramid]")
+{
+  // An octahedron cannot go below 4 vertices (a tetrahedron): ask for 2.
+  Mesh m;
+  CGAL::make_icosahedron(m, Point(0, 0, 0), 1.);
+  const auto pyr = cgal_wm::build_pyramid(m, 2);
+  CHECK(pyr.coarse_vertex_count() > 2);
+  CHECK(pyr.coarse_vertex_count() < 12);
+  CHECK(test::max_distance(pyr.synthesize(pyr.original_analysis()), pyr.original_positions()) < 1e-12);
+}

@@ -1,0 +1,62 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+// Shared helpers of the unit tests: loading the test meshes and a few measures.
+#ifndef CGAL_WM_TEST_UTIL_H
+#define CGAL_WM_TEST_UTIL_H
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/bbox.h>
+#include <CGAL/Polyhedron_3.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/IO/polygon_mesh_io.h>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace test {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using Polyhedron = CGAL::Polyhedron_3<K>;
+
+// The shared real-world meshes; "head" has a border, "fandisk" sharp features.
+inline const std::vector<std::string>& all_meshes()
+{
+  static const std::vector<std::string> names{"head", "elephant", "fandisk", "camel", "bunny00",
+                                              "refined_elephant"};
+  return names;
+}
+
+template <typename TM = Mesh>
+TM load(const std::string& name)
+{
+  TM m;
+  const std::string path = std::string(CGAL_WM_TEST_DATA_DIR) + "/" + name + ".off";
+  INFO("reading " << path);
+  REQUIRE(CGAL::IO::read_polygon_mesh(path, m));
+  REQUIRE(num_vertices(m) > 0);
+  return m;
+}
+
+template <typename TM>
+double diagonal(const TM& m)
+{
+  const auto b = CGAL::Polygon_mesh_processing::bbox(m);
+  return std::sqrt(CGAL::square(b.xmax() - b.xmin()) + CGAL::square(b.ymax() - b.ymin()) +
+                   CGAL::square(b.zmax() - b.zmin()));
+}
+
+inline double max_distance(const std::vector<Point>& a, const std::vector<Point>& b)
+{
+  REQUIRE(a.size() == b.size());
+  double d = 0.;
+  for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, std::sqrt(CGAL::squared_distance(a[i], b[i])));
+  return d;
+}
+
+} // namespace test
+
+#endif

@@ -351,11 +351,6 @@ struct Pyramid_recorder : CGAL::Surface_mesh_simplification::Edge_collapse_visit
   Relaxation_options options;
   Index survivor = 0;
   bool* missed_collapse; // a collapse reported without OnCollapsing
-  // per-step diamond cache, behind pointers since the visitor is copied
-  std::vector<Index>* stamp;
-  std::vector<Index>* slot;
-  std::vector<Divided_difference<typename boost::graph_traits<SM>::vertex_descriptor>>* cache;
-  Index stamp_now = 0;
 
   using vertex_descriptor = typename boost::graph_traits<SM>::vertex_descriptor;
 
@@ -370,25 +365,8 @@ struct Pyramid_recorder : CGAL::Surface_mesh_simplification::Edge_collapse_visit
     const vertex_descriptor kept = keep_v0 ? p.v0() : p.v1();
     data->begin_step(get(ids, removed), get(ids, kept));
     std::vector<std::pair<vertex_descriptor, double>>& row = data->scratch;
-    // The rows of one step share most of their edges: compute each diamond once per step.
-    ++stamp_now;
     const auto vpm = p.vertex_point_map();
-    auto diamonds = [&](typename boost::graph_traits<SM>::halfedge_descriptor h)
-        -> const Divided_difference<vertex_descriptor>& {
-      const std::size_t e = std::size_t(edge(h, sm).idx());
-      if (stamp->size() <= e) {
-        stamp->resize(num_edges(sm), 0);
-        slot->resize(num_edges(sm), 0);
-      }
-      if ((*stamp)[e] != stamp_now) {
-        (*stamp)[e] = stamp_now;
-        (*slot)[e] = Index(cache->size());
-        cache->push_back(divided_difference(h, sm, vpm, options.uniform));
-      }
-      return (*cache)[(*slot)[e]];
-    };
-    cache->clear();
-    relaxation_weights(removed, sm, vpm, options, diamonds, row);
+    relaxation_weights(removed, sm, vpm, options, row);
     if (row.size() == 1 && row[0].first == removed) {
       // The removed vertex has no usable difference: subdivide it as its 1-ring average,
       // since it has no value of its own on the coarser level.
@@ -398,7 +376,7 @@ struct Pyramid_recorder : CGAL::Surface_mesh_simplification::Edge_collapse_visit
     }
     data->add_row(get(ids, removed), row, ids);
     for (auto u : CGAL::vertices_around_target(removed, sm)) {
-      relaxation_weights(u, sm, vpm, options, diamonds, row);
+      relaxation_weights(u, sm, vpm, options, row);
       data->add_row(get(ids, u), row, ids);
     }
     survivor = get(ids, kept);
@@ -527,13 +505,8 @@ Mesh_pyramid<Kernel> build_pyramid_impl(const TriangleMesh& tm, std::size_t coar
   visitor.current_vertices = &current;
   visitor.ids = ids;
   visitor.options = internal::relaxation_options(np);
+  visitor.options.may_have_border = !CGAL::is_closed(sm); // collapses never open a closed mesh
   visitor.missed_collapse = &missed;
-  std::vector<Index> stamp(num_edges(sm), 0), slot(num_edges(sm), 0);
-  std::vector<Divided_difference<SM::Vertex_index>> cache;
-  cache.reserve(128);
-  visitor.stamp = &stamp;
-  visitor.slot = &slot;
-  visitor.cache = &cache;
 
   SMS::edge_collapse(sm, stop,
                      CGAL::parameters::get_cost(gh).get_placement(placement).filter(filter).visitor(visitor));

@@ -54,6 +54,7 @@ constexpr double degenerate_flap_ratio = 1e-8;
 struct Relaxation_options {
   bool uniform = false;
   bool relax_boundary = true;
+  bool may_have_border = true; // false: the caller knows the mesh is closed
 };
 
 template <typename NamedParameters>
@@ -139,27 +140,21 @@ inline void accumulate(std::vector<std::pair<V, double>>& row, V v, double value
   row.emplace_back(v, value);
 }
 
-// Border neighbours of a border vertex: (previous, next) along its border cycle.
-template <typename FaceGraph>
-std::pair<typename boost::graph_traits<FaceGraph>::vertex_descriptor,
-          typename boost::graph_traits<FaceGraph>::vertex_descriptor>
-border_neighbours(typename boost::graph_traits<FaceGraph>::halfedge_descriptor border_h,
-                  const FaceGraph& g)
+// Per-thread reusable flag buffer of relaxation_weights (avoids an allocation per call).
+inline std::vector<char>& scratch_flags()
 {
-  // border_h is a border halfedge whose target is the vertex.
-  return {source(border_h, g), target(next(border_h, g), g)};
+  thread_local std::vector<char> flags;
+  return flags;
 }
 
 // Relaxation weights of vertex v (docs/algorithm.md §2), written into `row` (cleared first).
 // `scratch` is reused storage for the per-vertex numerators. On return `row` holds
 // (neighbour, weight) pairs that sum to one; a vertex without any usable difference gets the
 // single entry (v, 1), and so does a border vertex when !o.relax_boundary.
-// `diamonds(h)` returns the divided difference of the edge of h (it may come from a cache:
-// only the (vertex, coefficient) pairs are used, so either halfedge of an edge will do).
-template <typename FaceGraph, typename VertexPointMap, typename Diamonds>
+template <typename FaceGraph, typename VertexPointMap>
 void relaxation_weights(typename boost::graph_traits<FaceGraph>::vertex_descriptor v,
                         const FaceGraph& g, const VertexPointMap& vpm,
-                        const Relaxation_options& o, const Diamonds& diamonds,
+                        const Relaxation_options& o,
                         std::vector<std::pair<typename boost::graph_traits<FaceGraph>::vertex_descriptor,
                                               double>>& row)
 {
@@ -167,14 +162,19 @@ void relaxation_weights(typename boost::graph_traits<FaceGraph>::vertex_descript
   using halfedge_descriptor = typename boost::graph_traits<FaceGraph>::halfedge_descriptor;
   row.clear();
   double denominator = 0.;
+  if (halfedge(v, g) == boost::graph_traits<FaceGraph>::null_halfedge()) { // isolated vertex
+    row.emplace_back(v, 1.);
+    return;
+  }
 
   // Find a border halfedge pointing to v, if v is on the border.
   halfedge_descriptor border_in = boost::graph_traits<FaceGraph>::null_halfedge();
-  for (halfedge_descriptor h : CGAL::halfedges_around_target(v, g))
-    if (CGAL::is_border(h, g)) {
-      border_in = h;
-      break;
-    }
+  if (o.may_have_border)
+    for (halfedge_descriptor h : CGAL::halfedges_around_target(v, g))
+      if (CGAL::is_border(h, g)) {
+        border_in = h;
+        break;
+      }
 
   if (border_in != boost::graph_traits<FaceGraph>::null_halfedge()) {
     if (o.relax_boundary) {
@@ -212,21 +212,52 @@ void relaxation_weights(typename boost::graph_traits<FaceGraph>::vertex_descript
     }
   } else {
     // Interior vertex: every edge whose diamond contains v, i.e. the edges incident to v and
-    // the link edges opposite v.
-    auto add = [&](halfedge_descriptor h) {
-      const auto& dd = diamonds(h);
-      if (!dd.defined) return;
-      double cv = 0.;
-      for (int i = 0; i < 4; ++i)
-        if (dd.vertices[i] == v) cv += dd.coefficients[i];
-      denominator += cv * cv;
-      for (int i = 0; i < 4; ++i)
-        if (dd.vertices[i] != v) accumulate(row, dd.vertices[i], cv * dd.coefficients[i]);
-    };
+    // the link edges opposite v. Walking the halfedges h_t = (u_t -> v) around v, the diamond
+    // of h_t is (l1, l2, j, k) = (u_{t+1}, u_{t-1}, u_t, v), and that of the link halfedge
+    // prev(h_t) = (u_{t+1} -> u_t) is (v, f_t, u_{t+1}, u_t) with f_t the flap vertex across it.
+    // Row slot t holds u_t, slot K + t holds f_t; duplicates (possible on tiny meshes) are
+    // merged and untouched slots dropped at the end.
+    std::size_t K = 0;
     for (halfedge_descriptor h : CGAL::halfedges_around_target(v, g)) {
-      add(h);         // the edge incident to v
-      add(prev(h, g)); // the link edge of face(h), opposite v
+      (void)h;
+      ++K;
     }
+    row.assign(2 * K, {v, 0.});
+    std::vector<char>& used = scratch_flags();
+    used.assign(2 * K, 0);
+    std::size_t t = 0;
+    for (halfedge_descriptor h : CGAL::halfedges_around_target(v, g)) {
+      const std::size_t next_t = (t + 1) % K, prev_t = (t + K - 1) % K;
+      row[t].first = source(h, g);
+      const auto e = divided_difference(h, g, vpm, o.uniform);
+      if (e.defined) {
+        const double cv = e.coefficients[3];
+        denominator += cv * cv;
+        row[next_t].second += cv * e.coefficients[0];
+        row[prev_t].second += cv * e.coefficients[1];
+        row[t].second += cv * e.coefficients[2];
+        used[next_t] = used[prev_t] = used[t] = 1;
+      }
+      const auto l = divided_difference(prev(h, g), g, vpm, o.uniform);
+      if (l.defined) {
+        const double cv = l.coefficients[0];
+        denominator += cv * cv;
+        row[K + t] = {l.vertices[1], row[K + t].second + cv * l.coefficients[1]};
+        row[next_t].second += cv * l.coefficients[2];
+        row[t].second += cv * l.coefficients[3];
+        used[K + t] = used[next_t] = used[t] = 1;
+      }
+      ++t;
+    }
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (!used[i]) continue;
+      std::size_t j = 0;
+      while (j < kept && row[j].first != row[i].first) ++j;
+      if (j < kept) row[j].second += row[i].second;
+      else row[kept++] = row[i];
+    }
+    row.resize(kept);
   }
 
   if (!(denominator > 0.)) {
@@ -235,19 +266,6 @@ void relaxation_weights(typename boost::graph_traits<FaceGraph>::vertex_descript
     return;
   }
   for (auto& e : row) e.second = -e.second / denominator;
-}
-
-template <typename FaceGraph, typename VertexPointMap>
-void relaxation_weights(typename boost::graph_traits<FaceGraph>::vertex_descriptor v,
-                        const FaceGraph& g, const VertexPointMap& vpm,
-                        const Relaxation_options& o,
-                        std::vector<std::pair<typename boost::graph_traits<FaceGraph>::vertex_descriptor,
-                                              double>>& row)
-{
-  auto direct = [&](typename boost::graph_traits<FaceGraph>::halfedge_descriptor h) {
-    return divided_difference(h, g, vpm, o.uniform);
-  };
-  relaxation_weights(v, g, vpm, o, direct, row);
 }
 
 } // namespace internal

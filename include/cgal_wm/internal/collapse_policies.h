@@ -83,11 +83,9 @@ struct Quality_filter {
     if (!placement) return placement;
     const auto target = to_array(*placement);
     const auto vpm = p.vertex_point_map();
-    // The limit is the stricter of the requested angle and the worst angle already there.
-    double limit = cos_min_angle;
-    for (const auto& t : p.triangles())
-      limit = std::max(limit, smallest_angle_cosine(to_array(get(vpm, t.v0)), to_array(get(vpm, t.v1)),
-                                                    to_array(get(vpm, t.v2))));
+    // New triangles are checked against the requested angle first; only when one fails is the
+    // limit relaxed to the worst angle already present around the edge (computed lazily).
+    double worst_new = -1.;
     for (const auto& t : p.triangles()) {
       const auto vs = {t.v0, t.v1, t.v2};
       int on_edge = 0;
@@ -105,7 +103,14 @@ struct Quality_filter {
       const double la = norm(na), lb = norm(nb);
       if (!(la > 0.)) return boost::none;
       if (lb > 0. && dot(na, nb) < cos_max_normal_change * la * lb) return boost::none;
-      if (smallest_angle_cosine(after[0], after[1], after[2]) > limit) return boost::none;
+      worst_new = std::max(worst_new, smallest_angle_cosine(after[0], after[1], after[2]));
+    }
+    if (worst_new > cos_min_angle) {
+      double worst_old = -1.;
+      for (const auto& t : p.triangles())
+        worst_old = std::max(worst_old, smallest_angle_cosine(to_array(get(vpm, t.v0)), to_array(get(vpm, t.v1)),
+                                                              to_array(get(vpm, t.v2))));
+      if (worst_new > worst_old) return boost::none;
     }
     return placement;
   }

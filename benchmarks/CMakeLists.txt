@@ -3,3 +3,7 @@ find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(bench_pyramid PRIVATE cgal_wm::cgal_wm nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_pyramid PRIVATE CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")
 cgal_wm_enable_warnings(bench_pyramid)
+
+add_executable(correlation_null correlation_null.cpp)
+target_link_libraries(correlation_null PRIVATE cgal_wm::cgal_wm nlohmann_json::nlohmann_json)
+cgal_wm_enable_warnings(correlation_null)

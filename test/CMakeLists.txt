@@ -9,6 +9,9 @@ target_compile_features(cgal_wm_catch_main PUBLIC cxx_std_17)
 set(CGAL_WM_TEST_SOURCES
   test_relaxation.cpp
   test_pyramid.cpp
+  test_statistics.cpp
+  test_payload.cpp
+  test_watermark.cpp
 )
 
 add_executable(cgal_wm_tests ${CGAL_WM_TEST_SOURCES})

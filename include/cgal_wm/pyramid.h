@@ -199,6 +199,69 @@ public:
     return out;
   }
 
+  /// \name Linear operators on multi-channel scalar signals
+  /// Both act in place on `values`, `channels` doubles per fine vertex (vertex-major). They are
+  /// the linear parts of the pyramid: presmoothing only (`replay_channels`) and subdivision
+  /// with zero details (`subdivide_channels`); with one channel per coordinate, replay gives
+  /// the same numbers as `replay()`. The watermark embedding uses them to compute how a coarse
+  /// edit reaches the re-analysed coarse level.
+  /// @{
+
+  /// Presmoothing of every step from the finest level down to `level`.
+  void replay_channels(std::vector<double>& values, std::size_t channels, std::size_t level) const
+  {
+    const std::size_t S = steps_to(level);
+    if (values.size() != channels * fine_vertex_count())
+      throw Mismatch_error("cgal_wm: signal size does not match the pyramid");
+    std::vector<double> tmp;
+    for (std::size_t st = 0; st < S; ++st) {
+      const std::size_t r0 = step_row_begin_[st], r1 = step_row_begin_[st + 1];
+      tmp.assign((r1 - r0) * channels, 0.);
+      for (std::size_t r = r0 + 1; r < r1; ++r) {
+        double* out = &tmp[(r - r0) * channels];
+        for (std::size_t e = row_begin_[r]; e < row_begin_[r + 1]; ++e) {
+          const double w = entry_weight_[e];
+          const double* in = &values[std::size_t(entry_vertex_[e]) * channels];
+          for (std::size_t c = 0; c < channels; ++c) out[c] += w * in[c];
+        }
+      }
+      for (std::size_t r = r0 + 1; r < r1; ++r)
+        std::copy(&tmp[(r - r0) * channels], &tmp[(r - r0) * channels] + channels,
+                  &values[std::size_t(row_vertex_[r]) * channels]);
+    }
+  }
+
+  /// Synthesis with all details zero from `level` up to the finest level.
+  void subdivide_channels(std::vector<double>& values, std::size_t channels, std::size_t level) const
+  {
+    const std::size_t S = steps_to(level);
+    if (values.size() != channels * fine_vertex_count())
+      throw Mismatch_error("cgal_wm: signal size does not match the pyramid");
+    std::vector<double> q;
+    for (std::size_t st = S; st-- > 0;) {
+      const std::size_t r0 = step_row_begin_[st], r1 = step_row_begin_[st + 1];
+      const Index n = row_vertex_[r0];
+      q.assign((r1 - r0) * channels, 0.);
+      for (std::size_t e = row_begin_[r0]; e < row_begin_[r0 + 1]; ++e) {
+        const double w = entry_weight_[e];
+        const double* in = &values[std::size_t(entry_vertex_[e]) * channels];
+        for (std::size_t c = 0; c < channels; ++c) q[c] += w * in[c];
+      }
+      for (std::size_t r = r0 + 1; r < r1; ++r) {
+        double* out = &q[(r - r0) * channels];
+        for (std::size_t e = row_begin_[r]; e < row_begin_[r + 1]; ++e) {
+          const double w = entry_weight_[e];
+          const double* in = entry_vertex_[e] == n ? &q[0] : &values[std::size_t(entry_vertex_[e]) * channels];
+          for (std::size_t c = 0; c < channels; ++c) out[c] += w * in[c];
+        }
+      }
+      for (std::size_t r = r0; r < r1; ++r)
+        std::copy(&q[(r - r0) * channels], &q[(r - r0) * channels] + channels,
+                  &values[std::size_t(row_vertex_[r]) * channels]);
+    }
+  }
+  /// @}
+
 private:
   using P3 = std::array<double, 3>;
   using Frame = std::array<P3, 3>; // tangent, bitangent, normal

@@ -1,0 +1,622 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef CGAL_WM_WATERMARK_H
+#define CGAL_WM_WATERMARK_H
+
+/// \file watermark.h
+/// Key-driven watermark embedding into a coarse level of the pyramid, and its extraction and
+/// decision (docs/algorithm.md §4–5).
+///
+/// Embedding: pick coarse vertices whose shortest edge exceeds a threshold, in an order drawn
+/// from the key, never two neighbours; move each by `alpha * min_edge * (w_x, w_y, w_z)`;
+/// resynthesise the fine mesh with the original details. The paper stops there ("open loop").
+/// Because synthesis followed by analysis does not give the edit back, the default "closed
+/// loop" corrects the coarse offsets with a regularised Gauss–Newton iteration until the
+/// re-analysed coarse level carries every bit, then scales the result to the distortion of
+/// the open-loop embedding (or to a requested RMS), so that both compare at equal distortion.
+///
+/// Detection: replay the original's pyramid on the suspect (in the original's connectivity),
+/// take the sign of each marked coordinate's offset from the original coarse position,
+/// correlate with the key's bits (eq. 7) and decide from the exact false-positive probability.
+
+#include <cgal_wm/exceptions.h>
+#include <cgal_wm/metrics.h>
+#include <cgal_wm/payload.h>
+#include <cgal_wm/pyramid.h>
+#include <cgal_wm/random.h>
+#include <cgal_wm/record.h>
+#include <cgal_wm/statistics.h>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cgal_wm {
+
+/// \defgroup cgal_wm_watermark Watermark
+/// Embedding, extraction and decision.
+
+/// \ingroup cgal_wm_watermark
+/// Parameters of an embedding. Every field has the documented default.
+struct Embedding_options {
+  /// Watermark bits requested (random bits drawn from the key). Default 250.
+  std::size_t bits = 250;
+  /// Strength alpha: an offset is `alpha * min_edge` per coordinate (paper: 0.08). In closed
+  /// loop, alpha sets the distortion budget: the RMS of the open-loop embedding at this alpha.
+  double strength = 0.08;
+  /// When positive, the distortion budget as an RMS vertex displacement relative to the
+  /// bounding-box diagonal; replaces the budget implied by `strength`. Default 0 (unused).
+  double target_rms = 0.;
+  /// T: only coarse vertices whose shortest edge is longer than `threshold` times the largest
+  /// bounding-box side carry bits (paper: 0.03).
+  double threshold = 0.03;
+  /// The watermark level as a vertex count; 0 (default) searches it: the finest level of the
+  /// ladder N/4, 0.8·N/4, 0.8²·N/4, … (down to N/64, at least 16 vertices) at which all
+  /// requested bits fit for the key; when none fits, the level where most fit.
+  std::size_t coarse_vertices = 0;
+  /// Closed loop (default) or the paper's open loop.
+  bool closed_loop = true;
+  /// Gauss–Newton iterations per round of the closed loop (4 rounds, each followed by a
+  /// rescale to the distortion budget). Default 4.
+  unsigned iterations = 4;
+  /// Tikhonov regularisation of the closed loop, relative to the mean diagonal of JᵀJ.
+  double regularization = 1e-3;
+  /// Closed loop: no coarse offset exceeds this many times its current margin goal, a guard
+  /// against runaway steps; the Tikhonov term does the ordinary regularising. Default 1000.
+  double max_offset = 1000.;
+  /// Pyramid collapse filter (see build_pyramid()).
+  double min_triangle_angle = 10.;
+  /// Pyramid collapse filter (see build_pyramid()).
+  double max_normal_change = 60.;
+};
+
+/// \ingroup cgal_wm_watermark
+/// A marked copy and what was done to make it.
+template <typename Kernel>
+struct Embedding_result {
+  /// The marked positions, in the order of the original's vertices; its faces are the
+  /// original's.
+  std::vector<typename Kernel::Point_3> positions;
+  /// The record detection needs (with the key).
+  Watermark_record record;
+  /// The ±1 bits embedded.
+  std::vector<int> watermark;
+  /// Correlation obtained by extracting the unattacked copy (a self-check).
+  double unattacked_correlation = 0.;
+  /// Fraction of embedded bits whose sign the unattacked copy does not carry.
+  double unattacked_bit_errors = 0.;
+};
+
+/// \ingroup cgal_wm_watermark
+/// The outcome of a detection.
+struct Detection_result {
+  /// Linear correlation (eq. 7) of the extracted and the embedded bits, erasures excluded.
+  double correlation = 0.;
+  /// Bits compared (embedded bits minus erasures).
+  std::size_t bits = 0;
+  /// Erased bits (offset exactly zero, or vertex reported missing).
+  std::size_t erased = 0;
+  /// Exact probability, for an unmarked mesh (extracted bits independent and fair), of a
+  /// correlation at least this large.
+  double p_value = 1.;
+  /// The correlation threshold for the requested false-positive rate.
+  double threshold = 1.;
+  /// The requested false-positive rate.
+  double max_false_positive_rate = 1e-6;
+  /// `p_value <= max_false_positive_rate` (and, for a message, the message decoded).
+  bool detected = false;
+  /// The record carries a text message.
+  bool has_message = false;
+  /// The message decoded and its CRC matched.
+  bool message_valid = false;
+  /// The decoded text (empty unless `message_valid`).
+  std::string message;
+  /// The extracted bits (+1, -1, 0 for erased), in record order.
+  std::vector<int> extracted;
+};
+
+namespace internal {
+
+template <typename P>
+double rms_displacement(const std::vector<P>& a, const std::vector<P>& b, double diagonal, double* max_out = nullptr)
+{
+  double s = 0., m = 0.;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double d2 = CGAL::to_double(CGAL::squared_distance(a[i], b[i]));
+    s += d2;
+    m = std::max(m, d2);
+  }
+  if (max_out) *max_out = std::sqrt(m) / diagonal;
+  return std::sqrt(s / double(std::max<std::size_t>(1, a.size()))) / diagonal;
+}
+
+} // namespace internal
+
+template <typename Kernel>
+class Watermark_detector;
+
+/// \ingroup cgal_wm_watermark
+/// Embeds watermarks into copies of one original. The pyramid is built once, in the
+/// constructor; every `embed()` call then costs one level choice (cached per level), the
+/// closed-loop iteration and syntheses: a model shop fingerprints each buyer's copy with its
+/// own key from one embedder. `embed()` is const but fills a per-level cache: do not call it
+/// from several threads at once.
+template <typename Kernel = CGAL::Exact_predicates_inexact_constructions_kernel>
+class Watermark_embedder {
+public:
+  using Point_3 = typename Kernel::Point_3;
+  using Index = internal::Index;
+
+  /// Builds the pyramid of `original`.
+  /// \tparam TriangleMesh a model of `FaceListGraph`
+  /// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+  /// \throws Invalid_mesh_error for input the pyramid cannot take (see build_pyramid()).
+  template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
+  explicit Watermark_embedder(const TriangleMesh& original, const Embedding_options& options = Embedding_options(),
+                              const NamedParameters& np = CGAL::parameters::default_values())
+      : options_(options)
+  {
+    if (!(options.strength > 0.) || !(options.threshold >= 0.) || options.target_rms < 0.)
+      throw Error("cgal_wm: strength must be positive, threshold and target RMS non-negative");
+    internal::check_input_mesh(original);
+    const std::size_t n = static_cast<std::size_t>(std::distance(vertices(original).first, vertices(original).second));
+    if (n < 64) throw Invalid_mesh_error("cgal_wm: a mesh of fewer than 64 vertices cannot carry a watermark");
+    std::size_t bottom;
+    if (options.coarse_vertices) {
+      if (options.coarse_vertices >= n || options.coarse_vertices < 4)
+        throw Invalid_mesh_error("cgal_wm: the watermark level must have between 4 and " + std::to_string(n - 1) +
+                                 " vertices");
+      bottom = options.coarse_vertices;
+      ladder_.push_back(bottom);
+    } else {
+      bottom = std::max<std::size_t>(16, n / 64);
+      for (double r = double(n) / 4.; r >= double(bottom); r *= 0.8) ladder_.push_back(std::size_t(r));
+      if (ladder_.empty()) ladder_.push_back(bottom);
+    }
+    pyramid_ = build_pyramid_impl<Kernel>(
+        original, bottom,
+        parameters::min_triangle_angle(options.min_triangle_angle,
+                                       parameters::max_normal_change(options.max_normal_change, np)));
+    const auto& pos = pyramid_.original_positions();
+    CGAL::Bbox_3 bb;
+    for (const auto& p : pos) bb += p.bbox();
+    largest_side_ = std::max({bb.xmax() - bb.xmin(), bb.ymax() - bb.ymin(), bb.zmax() - bb.zmin()});
+    diagonal_ = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
+                          CGAL::square(bb.zmax() - bb.zmin()));
+    digest_ = mesh_digest(pos, pyramid_.fine_faces());
+    ladder_.erase(std::remove_if(ladder_.begin(), ladder_.end(),
+                                 [&](std::size_t l) { return l < pyramid_.coarse_vertex_count(); }),
+                  ladder_.end());
+    if (ladder_.empty()) ladder_.push_back(pyramid_.coarse_vertex_count());
+  }
+
+  /// The pyramid of the original.
+  const Mesh_pyramid<Kernel>& pyramid() const { return pyramid_; }
+  /// The options in force.
+  const Embedding_options& options() const { return options_; }
+
+  /// Embeds `options().bits` random bits drawn from `key`.
+  Embedding_result<Kernel> embed(const std::string& key) const
+  {
+    const auto choice = choose_level(key, options_.bits);
+    return embed_bits(key, watermark_bits(key, choice.fitting_bits), choice, options_.bits, 0);
+  }
+
+  /// Embeds the text `message` (UTF-8, 1 to 255 bytes) protected by a CRC-32 and a
+  /// convolutional code (see payload.h); uses `max(options().bits, message_coded_bits())`
+  /// watermark bits when they fit, repeating the code to fill them.
+  /// \throws Message_error if the message does not fit into the bits this mesh can carry.
+  Embedding_result<Kernel> embed_message(const std::string& key, const std::string& message) const
+  {
+    if (message.empty() || message.size() > 255) throw Message_error("cgal_wm: a message must have 1 to 255 bytes");
+    const std::size_t need = message_coded_bits(message.size());
+    const std::size_t requested = std::max(options_.bits, need);
+    const auto choice = choose_level(key, requested);
+    if (choice.fitting_bits < need)
+      throw Message_error("cgal_wm: the message needs " + std::to_string(need) + " watermark bits but this mesh carries " +
+                          std::to_string(choice.fitting_bits) + " at threshold " + std::to_string(options_.threshold) +
+                          " (at most " + std::to_string(message_capacity(choice.fitting_bits)) +
+                          " bytes); shorten it or lower the threshold");
+    return embed_bits(key, encode_message(message, key, choice.fitting_bits), choice, requested, message.size());
+  }
+
+  /// Extracts the bits of `record` from positions in the original's connectivity (no
+  /// registration); a vertex flagged in `missing` (if given, one flag per vertex) is erased.
+  std::vector<int> extract(const std::vector<Point_3>& suspect, const Watermark_record& record,
+                           const std::vector<char>* missing = nullptr) const
+  {
+    return extract_impl(pyramid_, level_positions(record.level), suspect, record, missing);
+  }
+
+private:
+  struct Level {
+    std::size_t n = 0;
+    std::vector<Point_3> coarse;              // analysed original positions at this level
+    std::vector<std::vector<Index>> ring;      // 1-ring at this level, for present vertices
+    std::vector<double> min_edge;              // per vertex, 0 when absent
+    std::vector<Index> present;
+  };
+  struct Choice {
+    const Level* level = nullptr;
+    std::vector<Marked_vertex> marked;
+    std::size_t fitting_bits = 0;
+  };
+
+  const std::vector<Point_3>& level_positions(std::size_t n) const { return level(n).coarse; }
+
+  const Level& level(std::size_t n) const
+  {
+    auto it = levels_.find(n);
+    if (it != levels_.end()) return *it->second;
+    auto L = std::make_unique<Level>();
+    L->n = n;
+    L->coarse = pyramid_.replay(pyramid_.original_positions(), n);
+    Pyramid_analysis<Kernel> a;
+    a.level = n;
+    a.positions = L->coarse;
+    CGAL::Surface_mesh<Point_3> m;
+    const auto ids = extract_level_mesh(pyramid_, a, m);
+    L->present = ids;
+    L->ring.assign(pyramid_.fine_vertex_count(), {});
+    L->min_edge.assign(pyramid_.fine_vertex_count(), 0.);
+    for (auto v : vertices(m)) {
+      const Index id = ids[v.idx()];
+      double lm = std::numeric_limits<double>::infinity();
+      for (auto u : CGAL::vertices_around_target(v, m)) {
+        L->ring[id].push_back(ids[u.idx()]);
+        lm = std::min(lm, std::sqrt(CGAL::to_double(CGAL::squared_distance(m.point(v), m.point(u)))));
+      }
+      L->min_edge[id] = std::isfinite(lm) ? lm : 0.;
+    }
+    return *(levels_[n] = std::move(L));
+  }
+
+  // Candidates in increasing index order, shuffled by the key's "order" stream, picked
+  // greedily with their 1-ring excluded (docs/algorithm.md §4).
+  Choice select(const Level& L, const std::string& key, std::size_t bits) const
+  {
+    Choice c;
+    c.level = &L;
+    const double T = options_.threshold * largest_side_;
+    std::vector<Index> candidates;
+    for (Index v : L.present)
+      if (L.min_edge[v] > T) candidates.push_back(v);
+    Keyed_generator g(key, "order");
+    g.shuffle(candidates);
+    std::vector<char> blocked(pyramid_.fine_vertex_count(), 0);
+    const std::size_t want = (bits + 2) / 3;
+    for (Index v : candidates) {
+      if (c.marked.size() == want) break;
+      if (blocked[v]) continue;
+      blocked[v] = 1;
+      for (Index u : L.ring[v]) blocked[u] = 1;
+      c.marked.push_back({v, L.min_edge[v], 3});
+    }
+    c.fitting_bits = std::min(bits, 3 * c.marked.size());
+    if (!c.marked.empty()) c.marked.back().bits = unsigned(c.fitting_bits - 3 * (c.marked.size() - 1));
+    return c;
+  }
+
+  Choice choose_level(const std::string& key, std::size_t bits) const
+  {
+    Choice best;
+    for (std::size_t n : ladder_) {
+      Choice c = select(level(n), key, bits);
+      if (c.fitting_bits > best.fitting_bits) best = std::move(c);
+      if (best.fitting_bits == bits) break;
+    }
+    if (best.fitting_bits == 0)
+      throw Invalid_mesh_error("cgal_wm: no coarse vertex has all its edges longer than the threshold " +
+                               std::to_string(options_.threshold) + " x the largest side; lower the threshold");
+    return best;
+  }
+
+  static std::vector<int> extract_impl(const Mesh_pyramid<Kernel>& pyr, const std::vector<Point_3>& reference,
+                                       const std::vector<Point_3>& suspect, const Watermark_record& r,
+                                       const std::vector<char>* missing)
+  {
+    const auto coarse = pyr.replay(suspect, r.level);
+    std::vector<int> out;
+    out.reserve(r.bits);
+    for (const auto& m : r.marked)
+      for (unsigned c = 0; c < m.bits; ++c) {
+        if (missing && (*missing)[m.vertex]) {
+          out.push_back(0);
+          continue;
+        }
+        const double d = CGAL::to_double(coarse[m.vertex][c]) - CGAL::to_double(reference[m.vertex][c]);
+        out.push_back(d > 0. ? 1 : (d < 0. ? -1 : 0));
+      }
+    return out;
+  }
+
+  Embedding_result<Kernel> embed_bits(const std::string& key, const std::vector<int>& w, const Choice& choice,
+                                      std::size_t requested, std::size_t message_bytes) const
+  {
+    const Level& L = *choice.level;
+    const std::size_t M = choice.marked.size();
+    const double alpha = options_.strength;
+    Pyramid_analysis<Kernel> base = pyramid_.analyze(pyramid_.original_positions(), L.n);
+    const auto& original = pyramid_.original_positions();
+
+    // offsets as 3 x M (coordinate-major); unused coordinates of the last vertex stay 0
+    auto synth = [&](const std::vector<double>& delta) {
+      Pyramid_analysis<Kernel> a = base;
+      for (std::size_t j = 0; j < M; ++j) {
+        const auto v = choice.marked[j].vertex;
+        const auto& p = a.positions[v];
+        a.positions[v] = Point_3(p.x() + delta[j], p.y() + delta[M + j], p.z() + delta[2 * M + j]);
+      }
+      return pyramid_.synthesize(a);
+    };
+    auto offsets = [&](const std::vector<Point_3>& fine) {
+      const auto coarse = pyramid_.replay(fine, L.n);
+      std::vector<double> e(3 * M);
+      for (std::size_t j = 0; j < M; ++j)
+        for (int c = 0; c < 3; ++c)
+          e[c * M + j] = CGAL::to_double(coarse[choice.marked[j].vertex][c]) - CGAL::to_double(L.coarse[choice.marked[j].vertex][c]);
+      return e;
+    };
+    std::vector<double> target(3 * M, 0.), scale(3 * M, 0.);
+    for (std::size_t j = 0, k = 0; j < M; ++j)
+      for (unsigned c = 0; c < choice.marked[j].bits; ++c, ++k) {
+        scale[c * M + j] = alpha * choice.marked[j].min_edge;
+        target[c * M + j] = scale[c * M + j] * w[k];
+      }
+
+    const std::vector<double> open = target; // the paper's offsets
+    std::vector<double> delta = open;
+    std::vector<Point_3> fine = synth(delta);
+    const double open_rms = internal::rms_displacement(fine, original, diagonal_);
+    const double budget = options_.target_rms > 0. ? options_.target_rms : open_rms;
+
+    // Scales delta so that the fine displacement spends exactly the budget; returns the
+    // factor applied (the map is close to linear, so two or three passes suffice).
+    auto spend_budget = [&](std::vector<double>& d) {
+      double total = 1.;
+      for (int pass = 0; pass < 3; ++pass) {
+        fine = synth(d);
+        const double rms = internal::rms_displacement(fine, original, diagonal_);
+        if (!(rms > 0.)) break;
+        const double f = budget / rms;
+        if (std::abs(f - 1.) < 1e-3) break;
+        for (auto& x : d) x *= f;
+        total *= f;
+      }
+      fine = synth(d);
+      return total;
+    };
+
+    if (options_.closed_loop) {
+      // Regularised Gauss-Newton towards offsets of `level * alpha * min_edge` with the sign
+      // of each bit, alternating with a rescale to the budget which resets `level`: the fixed
+      // point carries every bit with the largest common margin the budget allows. Only
+      // coordinates short of their margin are pulled (a hinge), so that well-carried bits do
+      // not spend the budget. J is the response of zero-detail synthesis plus replay, which
+      // matches the full (frame-rotating) response to first order closely in practice.
+      const Eigen::MatrixXd J = coarse_response(choice);
+      Eigen::MatrixXd Nm = J.transpose() * J;
+      Nm.diagonal().array() += options_.regularization * Nm.diagonal().mean();
+      const Eigen::LDLT<Eigen::MatrixXd> solver(Nm);
+      auto quality = [&](const std::vector<double>& e) {
+        // (wrong signs, smallest relative margin)
+        std::size_t wrong = 0;
+        double worst = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < e.size(); ++k) {
+          if (!(scale[k] > 0.)) continue;
+          const double m = e[k] * target[k] / (scale[k] * scale[k]);
+          wrong += m <= 0.;
+          worst = std::min(worst, m);
+        }
+        return std::make_pair(wrong, -worst);
+      };
+      double level_scale = 1.;
+      std::vector<double> best = delta;
+      auto best_q = quality(offsets(fine));
+      const unsigned rounds = 4;
+      for (unsigned round = 0; round < rounds; ++round) {
+        for (unsigned it = 0; it < options_.iterations; ++it) {
+          const std::vector<double> e = offsets(fine);
+          for (int c = 0; c < 3; ++c) {
+            Eigen::VectorXd r(M);
+            for (std::size_t j = 0; j < M; ++j) {
+              const std::size_t k = c * M + j;
+              const double goal = level_scale * target[k];
+              r[Eigen::Index(j)] = (e[k] * goal < goal * goal) ? goal - e[k] : 0.;
+            }
+            const Eigen::VectorXd step = solver.solve(J.transpose() * r);
+            for (std::size_t j = 0; j < M; ++j) {
+              const double lim = options_.max_offset * level_scale * alpha * choice.marked[j].min_edge;
+              delta[c * M + j] = std::clamp(delta[c * M + j] + step[Eigen::Index(j)], -lim, lim);
+            }
+          }
+          fine = synth(delta);
+        }
+        level_scale *= spend_budget(delta);
+        const auto q = quality(offsets(fine));
+        if (q < best_q) {
+          best_q = q;
+          best = delta;
+        }
+      }
+      delta = best;
+      fine = synth(delta);
+    } else if (options_.target_rms > 0.) {
+      spend_budget(delta);
+    }
+
+    Embedding_result<Kernel> out;
+    out.positions = fine;
+    out.watermark = w;
+    Watermark_record& r = out.record;
+    r.vertices = pyramid_.fine_vertex_count();
+    r.faces = pyramid_.fine_faces().size();
+    r.original_digest = digest_;
+    r.largest_side = largest_side_;
+    r.diagonal = diagonal_;
+    r.pyramid_coarse_vertices = pyramid_.coarse_vertex_count();
+    r.min_triangle_angle = options_.min_triangle_angle;
+    r.max_normal_change = options_.max_normal_change;
+    r.level = L.n;
+    r.closed_loop = options_.closed_loop;
+    r.strength = alpha;
+    r.threshold = options_.threshold;
+    r.bits = choice.fitting_bits;
+    r.requested_bits = requested;
+    r.message_bytes = message_bytes;
+    r.marked = choice.marked;
+    r.rms = internal::rms_displacement(fine, original, diagonal_, &r.max);
+    const auto x = extract_impl(pyramid_, L.coarse, fine, r, nullptr);
+    out.unattacked_correlation = linear_correlation(x, w).value;
+    std::size_t wrong = 0;
+    for (std::size_t k = 0; k < w.size(); ++k) wrong += (x[k] != w[k]);
+    out.unattacked_bit_errors = double(wrong) / double(std::max<std::size_t>(1, w.size()));
+    (void)key;
+    return out;
+  }
+
+  // J (M x M): response of the re-analysed coarse coordinate of marked vertex i to a unit
+  // edit of marked vertex j's coarse coordinate, through zero-detail synthesis and replay.
+  // It is the same for x, y and z (both operators act per coordinate).
+  Eigen::MatrixXd coarse_response(const Choice& choice) const
+  {
+    const std::size_t M = choice.marked.size(), N = pyramid_.fine_vertex_count(), level_n = choice.level->n;
+    Eigen::MatrixXd J(M, M);
+    const std::size_t block = std::max<std::size_t>(1, std::min<std::size_t>(M, (std::size_t(1) << 25) / std::max<std::size_t>(1, N)));
+    std::vector<double> values;
+    for (std::size_t j0 = 0; j0 < M; j0 += block) {
+      const std::size_t B = std::min(block, M - j0);
+      values.assign(N * B, 0.);
+      for (std::size_t b = 0; b < B; ++b) values[std::size_t(choice.marked[j0 + b].vertex) * B + b] = 1.;
+      pyramid_.subdivide_channels(values, B, level_n);
+      pyramid_.replay_channels(values, B, level_n);
+      for (std::size_t i = 0; i < M; ++i)
+        for (std::size_t b = 0; b < B; ++b) J(Eigen::Index(i), Eigen::Index(j0 + b)) = values[std::size_t(choice.marked[i].vertex) * B + b];
+    }
+    return J;
+  }
+
+  Embedding_options options_;
+  Mesh_pyramid<Kernel> pyramid_;
+  std::vector<std::size_t> ladder_;
+  double largest_side_ = 0., diagonal_ = 0.;
+  std::uint64_t digest_ = 0;
+  mutable std::map<std::size_t, std::unique_ptr<Level>> levels_;
+
+  template <typename K>
+  friend class Watermark_detector;
+};
+
+/// \ingroup cgal_wm_watermark
+/// Detects watermarks of one original: built from the original mesh and a record, it rebuilds
+/// the original's pyramid exactly as the embedding did and then tests suspects.
+template <typename Kernel = CGAL::Exact_predicates_inexact_constructions_kernel>
+class Watermark_detector {
+public:
+  using Point_3 = typename Kernel::Point_3;
+
+  /// \throws Record_error if `record` was not made from `original`; Invalid_mesh_error for a
+  ///   mesh the pyramid cannot take.
+  template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
+  Watermark_detector(const TriangleMesh& original, const Watermark_record& record,
+                     const NamedParameters& np = CGAL::parameters::default_values())
+      : record_(record)
+  {
+    internal::check_input_mesh(original);
+    const auto vpm = CGAL::parameters::choose_parameter(CGAL::parameters::get_parameter(np, CGAL::internal_np::vertex_point),
+                                                        get_const_property_map(CGAL::vertex_point, original));
+    const auto pos = internal::read_positions<TriangleMesh, decltype(vpm), Point_3>(original, vpm);
+    const auto fs = internal::read_faces(original, internal::make_vertex_indices(original));
+    if (pos.size() != record.vertices || fs.size() != record.faces || mesh_digest(pos, fs) != record.original_digest)
+      throw Record_error("cgal_wm: this record was not made from this original mesh (vertex count, faces or "
+                         "coordinates differ)");
+    pyramid_ = build_pyramid_impl<Kernel>(
+        original, record.pyramid_coarse_vertices,
+        parameters::min_triangle_angle(record.min_triangle_angle,
+                                       parameters::max_normal_change(record.max_normal_change, np)));
+    if (pyramid_.coarse_vertex_count() > record.level)
+      throw Record_error("cgal_wm: the original's pyramid does not reach the record's level");
+    reference_ = pyramid_.replay(pyramid_.original_positions(), record.level);
+  }
+
+  /// The original's pyramid.
+  const Mesh_pyramid<Kernel>& pyramid() const { return pyramid_; }
+  /// The record.
+  const Watermark_record& record() const { return record_; }
+
+  /// Tests positions in the original's connectivity and vertex order for the watermark of
+  /// `key`, at false-positive rate `max_false_positive_rate`. Vertices flagged in `missing`
+  /// (one flag per vertex, optional) count as erasures.
+  Detection_result detect(const std::vector<Point_3>& suspect, const std::string& key,
+                          double max_false_positive_rate = 1e-6, const std::vector<char>* missing = nullptr) const
+  {
+    if (suspect.size() != record_.vertices)
+      throw Mismatch_error("cgal_wm: the suspect has " + std::to_string(suspect.size()) + " vertices, the original " +
+                           std::to_string(record_.vertices) +
+                           "; detection needs the original's connectivity (registration and resampling are not "
+                           "available yet)");
+    Detection_result d;
+    d.max_false_positive_rate = max_false_positive_rate;
+    d.extracted = Watermark_embedder<Kernel>::extract_impl(pyramid_, reference_, suspect, record_, missing);
+    std::vector<int> w;
+    if (record_.message_bytes > 0) {
+      d.has_message = true;
+      std::vector<double> soft(d.extracted.begin(), d.extracted.end());
+      const auto msg = decode_message(soft, record_.message_bytes, key);
+      d.message_valid = msg.valid;
+      if (msg.valid) {
+        d.message = msg.text;
+        w = encode_message(msg.text, key, record_.bits);
+      }
+    } else {
+      w = watermark_bits(key, record_.bits);
+    }
+    if (w.empty()) { // an unreadable message: no reference to correlate with
+      d.erased = std::size_t(std::count(d.extracted.begin(), d.extracted.end(), 0));
+      d.bits = d.extracted.size() - d.erased;
+      return d;
+    }
+    const auto c = linear_correlation(d.extracted, w);
+    d.correlation = c.value;
+    d.bits = c.bits;
+    d.erased = c.erased;
+    std::vector<int> kept;
+    for (std::size_t k = 0; k < w.size(); ++k)
+      if (d.extracted[k] != 0) kept.push_back(w[k]);
+    const auto plus = std::size_t(std::count(kept.begin(), kept.end(), 1));
+    const Correlation_null_distribution null(kept.size(), plus);
+    d.p_value = null.tail(d.correlation);
+    d.threshold = null.threshold(max_false_positive_rate);
+    d.detected = d.p_value <= max_false_positive_rate && (!d.has_message || d.message_valid);
+    return d;
+  }
+
+  /// Same as above for a mesh; it must have the original's connectivity and vertex order.
+  /// \throws Mismatch_error otherwise.
+  template <typename TriangleMesh>
+  Detection_result detect(const TriangleMesh& suspect, const std::string& key, double max_false_positive_rate = 1e-6) const
+  {
+    check_same_connectivity(pyramid_, suspect);
+    std::vector<Point_3> pos;
+    for (const auto& p : get_positions(suspect)) pos.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+    return detect(pos, key, max_false_positive_rate);
+  }
+
+private:
+  Watermark_record record_;
+  Mesh_pyramid<Kernel> pyramid_;
+  std::vector<Point_3> reference_;
+};
+
+} // namespace cgal_wm
+
+#endif // CGAL_WM_WATERMARK_H

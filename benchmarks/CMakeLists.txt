@@ -7,3 +7,11 @@ cgal_wm_enable_warnings(bench_pyramid)
 add_executable(correlation_null correlation_null.cpp)
 target_link_libraries(correlation_null PRIVATE cgal_wm::cgal_wm nlohmann_json::nlohmann_json)
 cgal_wm_enable_warnings(correlation_null)
+
+add_executable(bench_robustness bench_robustness.cpp)
+target_link_libraries(bench_robustness PRIVATE cgal_wm::cgal_wm nlohmann_json::nlohmann_json)
+cgal_wm_enable_warnings(bench_robustness)
+
+add_executable(bench_fingerprint bench_fingerprint.cpp)
+target_link_libraries(bench_fingerprint PRIVATE cgal_wm::cgal_wm nlohmann_json::nlohmann_json)
+cgal_wm_enable_warnings(bench_fingerprint)

@@ -13,4 +13,19 @@ target_link_libraries(pyramid_demo PRIVATE cgal_wm::cgal_wm)
 target_compile_definitions(pyramid_demo PRIVATE CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")
 cgal_wm_enable_warnings(pyramid_demo)
 
+# API examples: the library as a CGAL user calls it. Each takes an optional mesh path and
+# exits 0 only when what it shows worked, so ctest runs them on the bundled model.
+foreach(example embed_detect fingerprint)
+  add_executable(${example} ${example}.cpp)
+  target_link_libraries(${example} PRIVATE cgal_wm::cgal_wm)
+  target_compile_definitions(${example} PRIVATE CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")
+  cgal_wm_enable_warnings(${example})
+endforeach()
+
+# enable_testing() is called by the top-level CMakeLists.txt when CGAL_WM_BUILD_TESTS is on.
+if(CGAL_WM_BUILD_TESTS)
+  add_test(NAME example_embed_detect COMMAND embed_detect)
+  add_test(NAME example_fingerprint COMMAND fingerprint)
+endif()
+
 install(TARGETS cgal_wm_cli pyramid_demo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -207,8 +207,14 @@ public:
   /// Embeds `options().bits` random bits drawn from `key`.
   Embedding_result<Kernel> embed(const std::string& key) const
   {
-    const auto choice = choose_level(key, options_.bits);
-    return embed_bits(key, watermark_bits(key, choice.fitting_bits), choice, options_.bits, 0);
+    auto choice = choose_level(key, options_.bits);
+    double budget = 0.;
+    if (options_.closed_loop) {
+      // the budget is the paper's embedding of the paper's selection, before any replacement
+      if (options_.target_rms <= 0.) budget = open_loop_rms(choice, watermark_bits(key, choice.fitting_bits));
+      prefer_responsive(choice, key, options_.bits);
+    }
+    return embed_bits(key, watermark_bits(key, choice.fitting_bits), choice, options_.bits, 0, budget);
   }
 
   /// Embeds the text `message` (UTF-8, 1 to 255 bytes) protected by a CRC-32 and a
@@ -220,13 +226,18 @@ public:
     if (message.empty() || message.size() > 255) throw Message_error("cgal_wm: a message must have 1 to 255 bytes");
     const std::size_t need = message_coded_bits(message.size());
     const std::size_t requested = std::max(options_.bits, need);
-    const auto choice = choose_level(key, requested);
+    auto choice = choose_level(key, requested);
+    double budget = 0.;
+    if (options_.closed_loop && choice.fitting_bits >= need) {
+      if (options_.target_rms <= 0.) budget = open_loop_rms(choice, encode_message(message, key, choice.fitting_bits));
+      prefer_responsive(choice, key, requested);
+    }
     if (choice.fitting_bits < need)
       throw Message_error("cgal_wm: the message needs " + std::to_string(need) + " watermark bits but this mesh carries " +
                           std::to_string(choice.fitting_bits) + " at threshold " + std::to_string(options_.threshold) +
                           " (at most " + std::to_string(message_capacity(choice.fitting_bits)) +
                           " bytes); shorten it or lower the threshold");
-    return embed_bits(key, encode_message(message, key, choice.fitting_bits), choice, requested, message.size());
+    return embed_bits(key, encode_message(message, key, choice.fitting_bits), choice, requested, message.size(), budget);
   }
 
   /// Extracts the bits of `record` from positions in the original's connectivity (no
@@ -249,7 +260,35 @@ private:
     const Level* level = nullptr;
     std::vector<Marked_vertex> marked;
     std::size_t fitting_bits = 0;
+    Eigen::MatrixXd response; // closed loop: coarse_response() of `marked`
   };
+
+  // Closed loop: a vertex's presmoothing replaces its value by a combination of its
+  // neighbours, so a coarse edit reaches the re-analysed level only through the neighbours'
+  // synthesised positions; for a few vertices that response is close to zero or even
+  // negative, and carrying a bit there would take huge offsets. Such vertices (own response
+  // below a quarter of the median) are replaced by the next candidates in key order.
+  void prefer_responsive(Choice& c, const std::string& key, std::size_t bits) const
+  {
+    std::vector<char> banned(pyramid_.fine_vertex_count(), 0);
+    for (int round = 0; round < 4 && !c.marked.empty(); ++round) {
+      c.response = coarse_response(c);
+      std::vector<double> diag(c.marked.size());
+      for (std::size_t j = 0; j < diag.size(); ++j) diag[j] = c.response(Eigen::Index(j), Eigen::Index(j));
+      std::vector<double> sorted = diag;
+      std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2), sorted.end());
+      const double limit = 0.25 * sorted[sorted.size() / 2];
+      bool weak = false;
+      for (std::size_t j = 0; j < diag.size(); ++j)
+        if (diag[j] < limit) {
+          banned[c.marked[j].vertex] = 1;
+          weak = true;
+        }
+      if (!weak) return;
+      c = select(*c.level, key, bits, &banned);
+    }
+    if (!c.marked.empty()) c.response = coarse_response(c);
+  }
 
   const std::vector<Point_3>& level_positions(std::size_t n) const { return level(n).coarse; }
 
@@ -282,7 +321,8 @@ private:
 
   // Candidates in increasing index order, shuffled by the key's "order" stream, picked
   // greedily with their 1-ring excluded (docs/algorithm.md §4).
-  Choice select(const Level& L, const std::string& key, std::size_t bits) const
+  Choice select(const Level& L, const std::string& key, std::size_t bits,
+                const std::vector<char>* banned = nullptr) const
   {
     Choice c;
     c.level = &L;
@@ -296,7 +336,7 @@ private:
     const std::size_t want = (bits + 2) / 3;
     for (Index v : candidates) {
       if (c.marked.size() == want) break;
-      if (blocked[v]) continue;
+      if (blocked[v] || (banned && (*banned)[v])) continue;
       blocked[v] = 1;
       for (Index u : L.ring[v]) blocked[u] = 1;
       c.marked.push_back({v, L.min_edge[v], 3});
@@ -339,8 +379,25 @@ private:
     return out;
   }
 
+  // The RMS displacement of the paper's open-loop embedding of `w` with `choice`.
+  double open_loop_rms(const Choice& choice, const std::vector<int>& w) const
+  {
+    Pyramid_analysis<Kernel> a = pyramid_.analyze(pyramid_.original_positions(), choice.level->n);
+    std::size_t k = 0;
+    for (const auto& m : choice.marked) {
+      const auto v = m.vertex;
+      double d[3] = {0., 0., 0.};
+      for (unsigned c = 0; c < m.bits; ++c, ++k) d[c] = options_.strength * m.min_edge * w[k];
+      const auto& p = a.positions[v];
+      a.positions[v] = Point_3(p.x() + d[0], p.y() + d[1], p.z() + d[2]);
+    }
+    return internal::rms_displacement(pyramid_.synthesize(a), pyramid_.original_positions(), diagonal_);
+  }
+
+  // `open_budget`: the distortion budget of the closed loop when no target RMS is set (the
+  // paper's open-loop RMS for the same key and level); 0 means that of `choice` itself.
   Embedding_result<Kernel> embed_bits(const std::string& key, const std::vector<int>& w, const Choice& choice,
-                                      std::size_t requested, std::size_t message_bytes) const
+                                      std::size_t requested, std::size_t message_bytes, double open_budget = 0.) const
   {
     const Level& L = *choice.level;
     const std::size_t M = choice.marked.size();
@@ -376,8 +433,9 @@ private:
     const std::vector<double> open = target; // the paper's offsets
     std::vector<double> delta = open;
     std::vector<Point_3> fine = synth(delta);
-    const double open_rms = internal::rms_displacement(fine, original, diagonal_);
-    const double budget = options_.target_rms > 0. ? options_.target_rms : open_rms;
+    const double budget =
+        options_.target_rms > 0. ? options_.target_rms
+                                 : (open_budget > 0. ? open_budget : internal::rms_displacement(fine, original, diagonal_));
 
     // Scales delta so that the fine displacement spends exactly the budget; returns the
     // factor applied (the map is close to linear, so two or three passes suffice).
@@ -403,7 +461,7 @@ private:
       // coordinates short of their margin are pulled (a hinge), so that well-carried bits do
       // not spend the budget. J is the response of zero-detail synthesis plus replay, which
       // matches the full (frame-rotating) response to first order closely in practice.
-      const Eigen::MatrixXd J = coarse_response(choice);
+      const Eigen::MatrixXd& J = choice.response;
       Eigen::MatrixXd Nm = J.transpose() * J;
       Nm.diagonal().array() += options_.regularization * Nm.diagonal().mean();
       const Eigen::LDLT<Eigen::MatrixXd> solver(Nm);

@@ -1,0 +1,174 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+//
+// bench_fingerprint MESH [--loop K] [--copies C] [--open-loop]
+//
+// The throughput of fingerprinting: MESH (optionally Loop-subdivided K times first) gets one
+// Watermark_embedder, which then marks C copies (default 10) with the keys buyer-1 ... buyer-C
+// (closed loop unless --open-loop). Every copy is tested with its own buyer's record and key,
+// and once with the record and key of the next buyer (which must not detect). Each record
+// marks its own vertices, so detection builds one Watermark_detector per buyer; that cost is
+// reported apart from the tests themselves. Prints one JSON object; times are medians over
+// the copies unless named otherwise.
+
+#include <cgal_wm/io.h>
+#include <cgal_wm/watermark.h>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Subdivision_method_3/subdivision_methods_3.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+#include <limits>
+#include <string>
+#include <vector>
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<K::Point_3>;
+
+namespace {
+
+const char* const usage_line = "usage: bench_fingerprint MESH [--loop K] [--copies C] [--open-loop]\n";
+
+double seconds_since(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double median(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// A non-negative integer of at most 9 digits, or nothing (std::stoul accepts "-3").
+bool parse_count(const std::string& s, std::size_t& out)
+{
+  if (s.empty() || s.size() > 9 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return false;
+  out = std::stoul(s);
+  return true;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+  std::vector<std::string> positional;
+  std::size_t loop = 0, copies = 10;
+  bool open_loop = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << usage_line
+                << "  --loop K     Loop-subdivide the mesh K times first (default 0)\n"
+                   "  --copies C   buyers' copies to mark, at least 2 (default 10)\n"
+                   "  --open-loop  the paper's open-loop embedding (default: closed loop)\n";
+      return 0;
+    }
+    if ((a == "--loop" || a == "--copies") && i + 1 < argc) {
+      const std::string v = argv[++i];
+      std::size_t& target = a == "--loop" ? loop : copies;
+      if (!parse_count(v, target) || (a == "--loop" && target > 6) || (a == "--copies" && target < 2)) {
+        std::cerr << "bench_fingerprint: " << a
+                  << (a == "--loop" ? " needs an integer from 0 to 6" : " needs an integer of at least 2") << ", got '"
+                  << v << "'\n";
+        return 2;
+      }
+    } else if (a == "--open-loop") open_loop = true;
+    else if (!a.empty() && a[0] == '-') {
+      std::cerr << "bench_fingerprint: unknown or incomplete option '" << a << "'\n" << usage_line;
+      return 2;
+    } else positional.push_back(a);
+  }
+  if (positional.size() != 1) {
+    std::cerr << usage_line;
+    return 2;
+  }
+
+  try {
+    Mesh mesh;
+    cgal_wm::read_triangle_mesh(positional[0], mesh);
+    if (loop) CGAL::Subdivision_method_3::Loop_subdivision(mesh, CGAL::parameters::number_of_iterations(int(loop)));
+
+    cgal_wm::Embedding_options options;
+    options.closed_loop = !open_loop;
+
+    auto t0 = std::chrono::steady_clock::now();
+    const cgal_wm::Watermark_embedder<K> embedder(mesh, options);
+    const double pyramid_seconds = seconds_since(t0);
+
+    std::vector<std::string> keys;
+    std::vector<cgal_wm::Embedding_result<K>> marked;
+    std::vector<double> embed_times;
+    for (std::size_t c = 0; c < copies; ++c) {
+      keys.push_back("buyer-" + std::to_string(c + 1));
+      t0 = std::chrono::steady_clock::now();
+      marked.push_back(embedder.embed(keys.back()));
+      embed_times.push_back(seconds_since(t0));
+    }
+    double embed_total = 0.;
+    for (double t : embed_times) embed_total += t;
+
+    // Buyer c's detector tests copy c (must detect) and copy c+1 (must not).
+    std::vector<double> build_times, detect_times;
+    bool all_detected = true, cross_detected = false;
+    double own_min = std::numeric_limits<double>::infinity(), own_max_p = 0.;
+    double cross_max = -std::numeric_limits<double>::infinity(), cross_min_p = 1.;
+    for (std::size_t c = 0; c < copies; ++c) {
+      t0 = std::chrono::steady_clock::now();
+      const cgal_wm::Watermark_detector<K> detector(mesh, marked[c].record);
+      build_times.push_back(seconds_since(t0));
+
+      t0 = std::chrono::steady_clock::now();
+      const auto own = detector.detect(marked[c].positions, keys[c]);
+      detect_times.push_back(seconds_since(t0));
+      all_detected = all_detected && own.detected;
+      own_min = std::min(own_min, own.correlation);
+      own_max_p = std::max(own_max_p, own.p_value);
+
+      const auto cross = detector.detect(marked[(c + 1) % copies].positions, keys[c]);
+      cross_detected = cross_detected || cross.detected;
+      cross_max = std::max(cross_max, cross.correlation);
+      cross_min_p = std::min(cross_min_p, cross.p_value);
+    }
+
+    nlohmann::json out;
+    out["mesh"] = positional[0];
+    out["loop"] = loop;
+    out["vertices"] = mesh.number_of_vertices();
+    out["closed_loop"] = !open_loop;
+    out["copies"] = copies;
+    // Each key picks its own vertices (and possibly level): report the range of bits.
+    std::size_t min_bits = marked.front().record.bits, max_bits = min_bits;
+    for (const auto& m : marked) {
+      min_bits = std::min(min_bits, m.record.bits);
+      max_bits = std::max(max_bits, m.record.bits);
+    }
+    out["bits"] = min_bits;
+    if (max_bits != min_bits) out["max_bits"] = max_bits;
+    out["level"] = marked.front().record.level;
+    out["rms"] = marked.front().record.rms;
+    out["pyramid_seconds"] = pyramid_seconds;
+    out["embed_seconds"] = median(embed_times);
+    out["first_embed_seconds"] = embed_times.front(); // includes filling the embedder's level cache
+    out["copies_per_second"] = double(copies) / embed_total;
+    out["detector_build_seconds"] = median(build_times);
+    out["detect_seconds"] = median(detect_times);
+    out["all_detected"] = all_detected;
+    out["own_min_correlation"] = own_min;
+    out["own_max_p_value"] = own_max_p;
+    out["cross_detected"] = cross_detected;
+    out["cross_max_correlation"] = cross_max;
+    out["cross_min_p_value"] = cross_min_p;
+    std::cout << out.dump() << std::endl;
+  } catch (const cgal_wm::Error& e) {
+    std::cerr << "bench_fingerprint: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

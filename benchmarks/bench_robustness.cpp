@@ -1,0 +1,165 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+//
+// bench_robustness MESH [--bits N] [--trials T] [--key K]
+//
+// Open loop (the paper's embedding) against closed loop at equal distortion: both embed N
+// bits (default 250) with key K and the default strength, and the closed loop spends exactly
+// the RMS displacement of the open-loop embedding. Each marked copy is then attacked with
+// uniform noise of amplitude 0.45% of the largest bounding-box side (T trials, seeds 1..T,
+// default 5) and, once, with 15 relaxation steps (deterministic), and tested with the right
+// key in the original's connectivity. Prints one JSON object.
+
+// attacks.h uses CGAL::Bbox_3 without including it (yet).
+#include <CGAL/Bbox_3.h>
+
+#include <cgal_wm/attacks.h>
+#include <cgal_wm/io.h>
+#include <cgal_wm/relaxation.h>
+#include <cgal_wm/watermark.h>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <iostream>
+#include <limits>
+#include <string>
+#include <vector>
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<K::Point_3>;
+
+namespace {
+
+constexpr double noise_amplitude = 0.0045;
+constexpr unsigned relaxation_steps = 15;
+const char* const usage_line = "usage: bench_robustness MESH [--bits N] [--trials T] [--key K]\n";
+
+// A positive integer, or nothing: std::stoul alone would accept "-3" and "12abc".
+bool parse_positive(const std::string& s, std::size_t& out)
+{
+  if (s.empty() || s.size() > 9 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return false;
+  out = std::stoul(s);
+  return out > 0;
+}
+
+// Embeds with `options`, then attacks and tests the marked copy.
+nlohmann::json run_loop(const Mesh& original, const cgal_wm::Embedding_options& options, const std::string& key,
+                        std::size_t trials, std::size_t& bits_out, std::size_t& level_out)
+{
+  const cgal_wm::Watermark_embedder<K> embedder(original, options);
+  const auto result = embedder.embed(key);
+  bits_out = result.record.bits;
+  level_out = result.record.level;
+  const cgal_wm::Watermark_detector<K> detector(original, result.record);
+
+  Mesh marked = original;
+  cgal_wm::set_positions(marked, result.positions);
+
+  nlohmann::json out;
+  out["rms"] = result.record.rms;
+  out["max"] = result.record.max;
+  out["unattacked"] = detector.detect(marked, key).correlation;
+
+  double sum = 0., lowest = std::numeric_limits<double>::infinity();
+  std::size_t detected = 0;
+  for (std::size_t seed = 1; seed <= trials; ++seed) {
+    Mesh noisy = marked;
+    cgal_wm::add_uniform_noise(noisy, noise_amplitude, std::uint64_t(seed));
+    const auto d = detector.detect(noisy, key);
+    sum += d.correlation;
+    lowest = std::min(lowest, d.correlation);
+    detected += d.detected;
+  }
+  out["noise_0.45%"] = {{"mean_correlation", sum / double(trials)},
+                        {"min_correlation", lowest},
+                        {"detected_fraction", double(detected) / double(trials)}};
+
+  Mesh relaxed = marked;
+  cgal_wm::relax_mesh(relaxed, CGAL::parameters::number_of_iterations(relaxation_steps));
+  const auto r = detector.detect(relaxed, key);
+  out["relaxation_15"] = {{"correlation", r.correlation}, {"detected", r.detected}};
+  return out;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+  std::vector<std::string> positional;
+  std::size_t bits = cgal_wm::Embedding_options().bits, trials = 5;
+  std::string key = "bench-robustness";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << usage_line
+                << "  --bits N    watermark bits to embed (default 250)\n"
+                   "  --trials T  noise trials, seeds 1..T (default 5)\n"
+                   "  --key K     embedding key (default bench-robustness)\n";
+      return 0;
+    }
+    if ((a == "--bits" || a == "--trials") && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (!parse_positive(v, a == "--bits" ? bits : trials)) {
+        std::cerr << "bench_robustness: " << a << " needs a positive integer, got '" << v << "'\n";
+        return 2;
+      }
+    } else if (a == "--key" && i + 1 < argc) {
+      key = argv[++i];
+      if (key.empty()) {
+        std::cerr << "bench_robustness: --key needs a non-empty key\n";
+        return 2;
+      }
+    } else if (!a.empty() && a[0] == '-') {
+      std::cerr << "bench_robustness: unknown or incomplete option '" << a << "'\n" << usage_line;
+      return 2;
+    } else positional.push_back(a);
+  }
+  if (positional.size() != 1) {
+    std::cerr << usage_line;
+    return 2;
+  }
+
+  try {
+    const auto t0 = std::chrono::steady_clock::now();
+    Mesh mesh;
+    cgal_wm::read_triangle_mesh(positional[0], mesh);
+
+    cgal_wm::Embedding_options open_options, closed_options;
+    open_options.bits = closed_options.bits = bits;
+    open_options.closed_loop = false;
+    closed_options.closed_loop = true;
+
+    std::size_t open_bits = 0, closed_bits = 0, open_level = 0, closed_level = 0;
+    nlohmann::json out;
+    out["mesh"] = positional[0];
+    out["vertices"] = mesh.number_of_vertices();
+    out["open"] = run_loop(mesh, open_options, key, trials, open_bits, open_level);
+    out["closed"] = run_loop(mesh, closed_options, key, trials, closed_bits, closed_level);
+    // Both loops choose the level and the marked vertices the same way, so they carry the
+    // same bits; report a disagreement rather than hide it.
+    out["bits"] = closed_bits;
+    if (open_bits != closed_bits || open_level != closed_level) {
+      out["open_bits"] = open_bits;
+      out["open_level"] = open_level;
+    }
+    out["requested_bits"] = bits;
+    out["level"] = closed_level;
+    out["trials"] = trials;
+    out["key"] = key;
+    const double open_rms = out["open"]["rms"], closed_rms = out["closed"]["rms"];
+    out["rms_relative_difference"] = open_rms > 0. ? (closed_rms - open_rms) / open_rms : 0.;
+    out["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << out.dump() << std::endl;
+  } catch (const cgal_wm::Error& e) {
+    std::cerr << "bench_robustness: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

@@ -9,9 +9,6 @@
 // default 5) and, once, with 15 relaxation steps (deterministic), and tested with the right
 // key in the original's connectivity. Prints one JSON object.
 
-// attacks.h uses CGAL::Bbox_3 without including it (yet).
-#include <CGAL/Bbox_3.h>
-
 #include <cgal_wm/attacks.h>
 #include <cgal_wm/io.h>
 #include <cgal_wm/relaxation.h>
@@ -84,7 +81,12 @@ nlohmann::json run_loop(const Mesh& original, const cgal_wm::Embedding_options& 
   Mesh relaxed = marked;
   cgal_wm::relax_mesh(relaxed, CGAL::parameters::number_of_iterations(relaxation_steps));
   const auto r = detector.detect(relaxed, key);
-  out["relaxation_15"] = {{"correlation", r.correlation}, {"detected", r.detected}};
+  // How far the filter moved the copy (RMS / diagonal), to tell a smoothing from a blow-up.
+  const auto before = cgal_wm::get_positions(marked), after = cgal_wm::get_positions(relaxed);
+  double s = 0.;
+  for (std::size_t i = 0; i < before.size(); ++i) s += CGAL::squared_distance(before[i], after[i]);
+  const double moved = std::sqrt(s / double(before.size())) / result.record.diagonal;
+  out["relaxation_15"] = {{"correlation", r.correlation}, {"detected", r.detected}, {"rms_change", moved}};
   return out;
 }
 

@@ -3,6 +3,7 @@
 // cgal_wm: the command-line tool. It parses arguments, calls the library and prints; every
 // algorithm lives in include/cgal_wm. Run `cgal_wm --help` or `cgal_wm VERB --help`.
 
+#include <cgal_wm/attacks.h>
 #include <cgal_wm/io.h>
 #include <cgal_wm/metrics.h>
 #include <cgal_wm/watermark.h>
@@ -258,6 +259,43 @@ int cmd_detect(const std::vector<std::string>& args)
   return d.detected ? 0 : 1;
 }
 
+int cmd_attack(const std::vector<std::string>& args)
+{
+  const std::string usage = "cgal_wm attack INPUT OUTPUT [--noise A] [--seed S] [--relax N] [--json]";
+  po::options_description o("attack options (applied in this order: noise, then relaxation)");
+  o.add_options()("input", po::value<std::string>()->required(), "the mesh to attack")(
+      "output", po::value<std::string>()->required(), "the attacked mesh to write")(
+      "noise", po::value<double>()->default_value(0.), "uniform noise amplitude, fraction of the largest side")(
+      "seed", po::value<std::uint64_t>()->default_value(1), "seed of the noise")(
+      "relax", po::value<unsigned>()->default_value(0), "Guskov relaxation steps on all vertices")(
+      "json", "print one JSON object on stdout");
+  po::positional_options_description pos;
+  pos.add("input", 1).add("output", 1);
+  const auto vm = parse("attack", args, o, pos, usage);
+  const std::string input = vm["input"].as<std::string>(), output = vm["output"].as<std::string>();
+  if (same_file(input, output)) throw Usage_error("attack: OUTPUT is the INPUT; refusing to overwrite it");
+  const double noise = vm["noise"].as<double>();
+  if (noise < 0.) throw Usage_error("attack: --noise must not be negative");
+  Mesh m = read_mesh(input);
+  const Mesh before = m;
+  if (noise > 0.) cgal_wm::add_uniform_noise(m, noise, vm["seed"].as<std::uint64_t>());
+  if (const unsigned n = vm["relax"].as<unsigned>()) cgal_wm::relax_mesh(m, CGAL::parameters::number_of_iterations(n));
+  const auto d = cgal_wm::surface_distance(before, m);
+  cgal_wm::write_mesh_atomically(output, m);
+  if (vm.count("json")) {
+    json j;
+    j["output"] = output;
+    j["noise"] = noise;
+    j["relax"] = vm["relax"].as<unsigned>();
+    j["rms"] = d.rms;
+    j["max"] = d.max;
+    std::cout << j.dump() << std::endl;
+  } else {
+    std::cout << "wrote " << output << ": RMS change " << d.rms << ", max " << d.max << " of the bounding-box diagonal\n";
+  }
+  return 0;
+}
+
 int cmd_info(const std::vector<std::string>& args)
 {
   const std::string usage = "cgal_wm info MESH [--json]";
@@ -307,6 +345,7 @@ int main(int argc, char** argv)
   const std::string top = "usage: cgal_wm VERB ...\n"
                           "  embed   ORIGINAL OUTPUT --key KEY [...]   mark a copy\n"
                           "  detect  ORIGINAL SUSPECT --key KEY --record FILE [...]   test a copy (exit 0 = detected)\n"
+                          "  attack  INPUT OUTPUT [--noise A] [--relax N]   damage a copy (keeps connectivity)\n"
                           "  info    MESH   describe a mesh\n"
                           "cgal_wm VERB --help for the options of a verb\n";
   if (argc < 2) {
@@ -319,6 +358,7 @@ int main(int argc, char** argv)
     if (verb == "embed") return cmd_embed(args);
     if (verb == "detect") return cmd_detect(args);
     if (verb == "info") return cmd_info(args);
+    if (verb == "attack") return cmd_attack(args);
     if (verb == "--help" || verb == "-h" || verb == "help") {
       std::cout << top;
       return 0;

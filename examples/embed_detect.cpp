@@ -22,7 +22,9 @@ int main(int argc, char** argv)
 {
   const std::string path = argc > 1 ? argv[1] : CGAL_WM_DATA_DIR "/head.off";
   const std::string key = "a secret only the owner knows";
-  const std::string message = "(c) ACME"; // 8 bytes: 16 * 8 + 76 = 204 watermark bits
+  // A message of L bytes needs 16 L + 76 watermark bits; the code is repeated to fill the
+  // 250 bits requested by default, so a short message is also a robust one.
+  const std::string message = "ACME";
 
   try {
     Mesh original;
@@ -34,13 +36,14 @@ int main(int argc, char** argv)
 
     // The marked copy has the original's faces; only the positions change. A real program
     // would save it with cgal_wm::write_mesh_atomically() and the record with
-    // cgal_wm::write_record(): the record is public, the key is not.
+    // cgal_wm::write_record(). The record stays with the owner, like the key.
     Mesh marked = original;
     cgal_wm::set_positions(marked, result.positions);
 
     // Detection needs the original, the record and the key.
     const cgal_wm::Watermark_detector<Kernel> detector(original, result.record);
     const cgal_wm::Detection_result on_marked = detector.detect(marked, key);
+    // The unmarked original must not be accused: no message decodes from it.
     const cgal_wm::Detection_result on_original = detector.detect(original, key);
 
     std::cout << "mesh            " << path << " (" << original.number_of_vertices() << " vertices)\n"

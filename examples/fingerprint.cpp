@@ -7,9 +7,6 @@
 // uniform noise of 0.2% of the largest bounding-box side, and the shop finds its source by
 // testing the leak with every buyer's record and key. Exits 0 when only buyer 2 is accused.
 
-// attacks.h uses CGAL::Bbox_3 without including it (yet).
-#include <CGAL/Bbox_3.h>
-
 #include <cgal_wm/attacks.h>
 #include <cgal_wm/io.h>
 #include <cgal_wm/watermark.h>

@@ -362,3 +362,24 @@ TEST_CASE("relaxation is generic: Polyhedron_3 gives the weights of Surface_mesh
     ++i;
   }
 }
+
+TEST_CASE("repeated relaxation is stable with the default damping", "[relaxation]")
+{
+  // The plain step amplifies the highest frequencies (symbol -5/4 on the regular grid, -5/3
+  // along a border); the default factor 1/2 keeps every sweep a smoothing.
+  for (const std::string name : {"head", "elephant"}) {
+    Mesh damped = test::load(name), plain = damped;
+    const Mesh original = damped;
+    cgal_wm::relax_mesh(damped, CGAL::parameters::number_of_iterations(15));
+    cgal_wm::relax_mesh(plain, cgal_wm::parameters::relaxation_factor(1.).number_of_iterations(15));
+    double worst_damped = 0., worst_plain = 0.;
+    for (auto v : vertices(original)) {
+      worst_damped = std::max(worst_damped, std::sqrt(CGAL::squared_distance(damped.point(v), original.point(v))));
+      worst_plain = std::max(worst_plain, std::sqrt(CGAL::squared_distance(plain.point(v), original.point(v))));
+    }
+    INFO(name << ": largest displacement after 15 sweeps, damped " << worst_damped / test::diagonal(original)
+              << ", plain " << worst_plain / test::diagonal(original) << " of the diagonal");
+    CHECK(worst_damped < 0.05 * test::diagonal(original));
+    CHECK(worst_damped < worst_plain);
+  }
+}

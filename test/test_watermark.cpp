@@ -151,6 +151,13 @@ TEST_CASE("a message survives an unattacked round trip and is reported unreadabl
   CHECK_FALSE(w.message_valid);
   CHECK(w.message.empty());
   CHECK_FALSE(w.detected);
+  // moderate noise: the message may be lost, but the correlation still proves the mark, and
+  // a message is either read exactly or reported unreadable
+  Mesh noisy = with_positions(m, marked.positions);
+  cgal_wm::add_uniform_noise(noisy, 0.0015, 4);
+  const auto n = det.detect(noisy, "shop key");
+  CHECK(n.detected);
+  CHECK((n.message_valid ? n.message == text : n.message.empty()));
   // the wrong key cannot read it either
   const auto k = det.detect(marked.positions, "other key");
   CHECK_FALSE(k.message_valid);

@@ -66,6 +66,7 @@ struct Watermark_record {
   std::size_t bits = 0;                ///< watermark bits embedded
   std::size_t requested_bits = 0;      ///< watermark bits asked for
   std::size_t message_bytes = 0;       ///< length of the text payload, 0 for random bits
+  std::string message;                 ///< the text payload (the correlation reference), UTF-8
   std::string extractor = "sign";      ///< how detection extracts bits
   double rms = 0.;                     ///< RMS vertex displacement / diagonal (information)
   double max = 0.;                     ///< largest vertex displacement / diagonal (information)
@@ -97,6 +98,39 @@ std::uint64_t mesh_digest(const std::vector<Point>& positions, const std::vector
   return h;
 }
 
+namespace internal {
+
+inline std::string to_hex(const std::string& bytes)
+{
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (unsigned char c : bytes) {
+    out += digits[c >> 4];
+    out += digits[c & 15];
+  }
+  return out;
+}
+
+inline std::string from_hex(const std::string& hex)
+{
+  auto val = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+  };
+  if (hex.size() % 2) throw Record_error("cgal_wm: watermark record: malformed message_hex");
+  std::string out;
+  for (std::size_t i = 0; i < hex.size(); i += 2) {
+    const int a = val(hex[i]), b = val(hex[i + 1]);
+    if (a < 0 || b < 0) throw Record_error("cgal_wm: watermark record: malformed message_hex");
+    out += char((a << 4) | b);
+  }
+  return out;
+}
+
+} // namespace internal
+
 /// \ingroup cgal_wm_watermark
 /// Writes `r` in the text format of docs/record-format.md (doubles with 17 significant digits).
 inline void write_record(std::ostream& os, const Watermark_record& r)
@@ -118,6 +152,7 @@ inline void write_record(std::ostream& os, const Watermark_record& r)
      << "bits " << r.bits << "\n"
      << "requested_bits " << r.requested_bits << "\n"
      << "message_bytes " << r.message_bytes << "\n"
+     << "message_hex " << (r.message.empty() ? std::string("-") : internal::to_hex(r.message)) << "\n"
      << "extractor " << r.extractor << "\n"
      << "rms " << r.rms << "\n"
      << "max " << r.max << "\n"
@@ -202,6 +237,9 @@ inline Watermark_record read_record(std::istream& is)
     r.bits = std::stoul(need("bits"));
     r.requested_bits = std::stoul(need("requested_bits"));
     r.message_bytes = std::stoul(need("message_bytes"));
+    const std::string& hex = need("message_hex");
+    if (hex != "-") r.message = internal::from_hex(hex);
+    if (r.message.size() != r.message_bytes) throw Record_error("cgal_wm: watermark record: message length mismatch");
     r.extractor = need("extractor");
     r.rms = std::stod(need("rms"));
     r.max = std::stod(need("max"));

@@ -333,17 +333,25 @@ relaxation_weights(typename boost::graph_traits<FaceGraph>::vertex_descriptor v,
 /// Applies relaxation steps to the vertices of `vertex_range` (single-resolution filtering).
 ///
 /// Each step is a Jacobi sweep: the weights and the relaxed positions of all vertices of the
-/// range are computed from the positions at the start of the step, then written at once.
-/// The weights are recomputed from the current geometry at every step. Vertices outside the
-/// range keep their positions.
+/// range are computed from the positions at the start of the step, then every vertex moves
+/// by `relaxation_factor` of the way to its relaxed position, all at once. The weights are
+/// recomputed from the current geometry at every step. Vertices outside the range keep their
+/// positions.
+///
+/// Why the factor defaults to 0.5: the relaxation weights include negative flap weights, and
+/// the plain step (factor 1) amplifies the highest frequencies when it is repeated — on the
+/// regular grid its symbol reaches -5/4, along a border -5/3 — so that repeated plain sweeps
+/// blow a mesh up (border vertices first). With factor 1/2 every such symbol stays in
+/// (-1, 1]. One plain step, as the pyramid's presmoothing uses, is stable.
 ///
 /// \tparam FaceGraph a model of `FaceGraph`
 /// \tparam VertexRange a range of vertex descriptors of `g`
 /// \param vertex_range the vertices to relax
 /// \param g the mesh; its vertex point map must be writable
 /// \param np optional named parameters: `vertex_point_map` (default: internal point map),
-///   `number_of_iterations` (default 1), `cgal_wm::parameters::uniform_weights(bool)`
-///   (default `false`), `cgal_wm::parameters::relax_boundary(bool)` (default `true`).
+///   `number_of_iterations` (default 1), `cgal_wm::parameters::relaxation_factor(double)`
+///   (default 0.5), `cgal_wm::parameters::uniform_weights(bool)` (default `false`),
+///   `cgal_wm::parameters::relax_boundary(bool)` (default `true`).
 /// \pre `CGAL::is_triangle_mesh(g)`
 template <typename VertexRange, typename FaceGraph,
           typename NamedParameters = CGAL::parameters::Default_named_parameters>
@@ -360,6 +368,7 @@ void relax(const VertexRange& vertex_range, FaceGraph& g,
   const unsigned int iterations =
       choose_parameter(get_parameter(np, CGAL::internal_np::number_of_iterations), 1u);
   const internal::Relaxation_options o = internal::relaxation_options(np);
+  const double factor = choose_parameter(get_parameter(np, internal_np::relaxation_factor), 0.5);
 
   std::vector<vertex_descriptor> vs(std::begin(vertex_range), std::end(vertex_range));
   std::vector<Point> relaxed(vs.size());
@@ -374,7 +383,8 @@ void relax(const VertexRange& vertex_range, FaceGraph& g,
         y += w * p[1];
         z += w * p[2];
       }
-      relaxed[i] = Point(x, y, z);
+      const auto p = internal::to_array(get(vpm, vs[i]));
+      relaxed[i] = Point(p[0] + factor * (x - p[0]), p[1] + factor * (y - p[1]), p[2] + factor * (z - p[2]));
     }
     for (std::size_t i = 0; i < vs.size(); ++i) put(vpm, vs[i], relaxed[i]);
   }

@@ -112,13 +112,14 @@ struct Detection_result {
   double threshold = 1.;
   /// The requested false-positive rate.
   double max_false_positive_rate = 1e-6;
-  /// `p_value <= max_false_positive_rate` (and, for a message, the message decoded).
+  /// `p_value <= max_false_positive_rate`.
   bool detected = false;
   /// The record carries a text message.
   bool has_message = false;
   /// The message decoded and its CRC matched.
   bool message_valid = false;
-  /// The decoded text (empty unless `message_valid`).
+  /// The text decoded from the suspect (empty unless `message_valid`); it is read from the
+  /// extracted bits alone, never copied from the record.
   std::string message;
   /// The extracted bits (+1, -1, 0 for erased), in record order.
   std::vector<int> extracted;
@@ -214,7 +215,7 @@ public:
       if (options_.target_rms <= 0.) budget = open_loop_rms(choice, watermark_bits(key, choice.fitting_bits));
       prefer_responsive(choice, key, options_.bits);
     }
-    return embed_bits(key, watermark_bits(key, choice.fitting_bits), choice, options_.bits, 0, budget);
+    return embed_bits(key, watermark_bits(key, choice.fitting_bits), choice, options_.bits, std::string(), budget);
   }
 
   /// Embeds the text `message` (UTF-8, 1 to 255 bytes) protected by a CRC-32 and a
@@ -237,7 +238,7 @@ public:
                           std::to_string(choice.fitting_bits) + " at threshold " + std::to_string(options_.threshold) +
                           " (at most " + std::to_string(message_capacity(choice.fitting_bits)) +
                           " bytes); shorten it or lower the threshold");
-    return embed_bits(key, encode_message(message, key, choice.fitting_bits), choice, requested, message.size(), budget);
+    return embed_bits(key, encode_message(message, key, choice.fitting_bits), choice, requested, message, budget);
   }
 
   /// Extracts the bits of `record` from positions in the original's connectivity (no
@@ -397,7 +398,7 @@ private:
   // `open_budget`: the distortion budget of the closed loop when no target RMS is set (the
   // paper's open-loop RMS for the same key and level); 0 means that of `choice` itself.
   Embedding_result<Kernel> embed_bits(const std::string& key, const std::vector<int>& w, const Choice& choice,
-                                      std::size_t requested, std::size_t message_bytes, double open_budget = 0.) const
+                                      std::size_t requested, const std::string& message, double open_budget = 0.) const
   {
     const Level& L = *choice.level;
     const std::size_t M = choice.marked.size();
@@ -530,7 +531,8 @@ private:
     r.threshold = options_.threshold;
     r.bits = choice.fitting_bits;
     r.requested_bits = requested;
-    r.message_bytes = message_bytes;
+    r.message_bytes = message.size();
+    r.message = message;
     r.marked = choice.marked;
     r.rms = internal::rms_displacement(fine, original, diagonal_, &r.max);
     const auto x = extract_impl(pyramid_, L.coarse, fine, r, nullptr);
@@ -625,23 +627,19 @@ public:
     Detection_result d;
     d.max_false_positive_rate = max_false_positive_rate;
     d.extracted = Watermark_embedder<Kernel>::extract_impl(pyramid_, reference_, suspect, record_, missing);
+    // The reference bits come from the key (and, for a message, the text kept in the record);
+    // the message is read from the extracted bits independently, so an unreadable message
+    // does not prevent a decision on the correlation.
     std::vector<int> w;
     if (record_.message_bytes > 0) {
       d.has_message = true;
       std::vector<double> soft(d.extracted.begin(), d.extracted.end());
       const auto msg = decode_message(soft, record_.message_bytes, key);
       d.message_valid = msg.valid;
-      if (msg.valid) {
-        d.message = msg.text;
-        w = encode_message(msg.text, key, record_.bits);
-      }
+      if (msg.valid) d.message = msg.text;
+      w = encode_message(record_.message, key, record_.bits);
     } else {
       w = watermark_bits(key, record_.bits);
-    }
-    if (w.empty()) { // an unreadable message: no reference to correlate with
-      d.erased = std::size_t(std::count(d.extracted.begin(), d.extracted.end(), 0));
-      d.bits = d.extracted.size() - d.erased;
-      return d;
     }
     const auto c = linear_correlation(d.extracted, w);
     d.correlation = c.value;
@@ -654,7 +652,7 @@ public:
     const Correlation_null_distribution null(kept.size(), plus);
     d.p_value = null.tail(d.correlation);
     d.threshold = null.threshold(max_false_positive_rate);
-    d.detected = d.p_value <= max_false_positive_rate && (!d.has_message || d.message_valid);
+    d.detected = d.p_value <= max_false_positive_rate;
     return d;
   }
 

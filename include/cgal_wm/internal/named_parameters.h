@@ -17,6 +17,7 @@ CGAL_WM_NP_TAG(uniform_weights)
 CGAL_WM_NP_TAG(relax_boundary)
 CGAL_WM_NP_TAG(min_triangle_angle)
 CGAL_WM_NP_TAG(max_normal_change)
+CGAL_WM_NP_TAG(relaxation_factor)
 #undef CGAL_WM_NP_TAG
 
 } // namespace internal_np
@@ -48,6 +49,11 @@ CGAL_WM_NP_FUNCTION(min_triangle_angle)
 /// `max_normal_change(double)`, in degrees: a collapse is refused when it turns the normal
 /// of a surviving triangle by more than this. Default: 60.
 CGAL_WM_NP_FUNCTION(max_normal_change)
+
+/// \ingroup cgal_wm_relaxation
+/// `relaxation_factor(double)`: a relaxation step moves each vertex by this fraction of the
+/// way to its relaxed position, `p += factor * (R p - p)`. Default 0.5; 1 is the plain step.
+CGAL_WM_NP_FUNCTION(relaxation_factor)
 
 #undef CGAL_WM_NP_FUNCTION
 

@@ -23,3 +23,10 @@ cgal_wm_enable_warnings(cgal_wm_tests)
 
 # One ctest entry per TEST_CASE.
 catch_discover_tests(cgal_wm_tests)
+
+# The contract of the cgal_wm command (exit statuses, refusals, JSON keys).
+if(CGAL_WM_BUILD_EXAMPLES)
+  add_test(NAME cli_contract
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:cgal_wm_cli>
+                   ${CGAL_WM_DATA_DIR}/head.off)
+endif()

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# Contract tests of the cgal_wm command: exit statuses, refusal to overwrite, one-line errors,
+# JSON keys, atomic outputs. Usage: cli_test.sh PATH_TO_CGAL_WM MODEL
+set -u
+tool="$1"
+model="$2"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+check() { # description, command...
+  local what="$1"; shift
+  if "$@"; then passes=$((passes + 1)); else failures=$((failures + 1)); echo "FAILED: $what" >&2; fi
+}
+status_of() { "$@" >"$work/out" 2>"$work/err"; echo $?; }
+
+cp "$model" "$work/original.off"
+orig_sum="$(cksum <"$work/original.off")"
+
+# embed, then detect with the right and the wrong key
+s=$(status_of "$tool" embed "$work/original.off" "$work/marked.off" --key k1 --json --quiet)
+check "embed exits 0" test "$s" -eq 0
+for k in bits requested_bits marked_vertices coarse_vertices rms max seconds; do
+  check "embed --json has \"$k\"" grep -q "\"$k\":" "$work/out"
+done
+check "record written next to the output" test -s "$work/marked.off.wmrec"
+check "record starts with its format line" grep -q '^cgal_wm-record 1$' "$work/marked.off.wmrec"
+s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key k1 --record "$work/marked.off.wmrec" --json)
+check "detect exits 0 when detected" test "$s" -eq 0
+for k in correlation bits erased p_value threshold detected message seconds; do
+  check "detect --json has \"$k\"" grep -q "\"$k\":" "$work/out"
+done
+check "detected is true" grep -q '"detected":true' "$work/out"
+s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key wrong --record "$work/marked.off.wmrec")
+check "detect exits 1 when not detected" test "$s" -eq 1
+
+# a message round trip
+s=$(status_of "$tool" embed "$work/original.off" "$work/msg.off" --key k2 --message "(c) ACME" --threshold 0.02 --record "$work/msg.rec")
+check "embed --message exits 0" test "$s" -eq 0
+s=$(status_of "$tool" detect "$work/original.off" "$work/msg.off" --key k2 --record "$work/msg.rec" --json)
+check "message detected" test "$s" -eq 0
+check "message read back" grep -q '"message":"(c) ACME"' "$work/out"
+
+# refusals and errors: status >= 2, exactly one line on stderr, inputs untouched
+s=$(status_of "$tool" embed "$work/original.off" "$work/original.off" --key k1)
+check "OUTPUT == ORIGINAL refused" test "$s" -ge 2
+check "one error line" test "$(wc -l <"$work/err")" -eq 1
+check "original untouched" test "$(cksum <"$work/original.off")" = "$orig_sum"
+s=$(status_of "$tool" embed "$work/missing.off" "$work/x.off" --key k1)
+check "missing input is an error" test "$s" -ge 2
+check "missing input: one error line" test "$(wc -l <"$work/err")" -eq 1
+check "no output after a failed embed" test ! -e "$work/x.off"
+s=$(status_of "$tool" embed "$work/original.off" "$work/y.off")
+check "missing --key is an error" test "$s" -ge 2
+s=$(status_of "$tool" embed "$work/original.off" "$work/y.off" --key k --bits 10 --message hi)
+check "--bits with --message is an error" test "$s" -ge 2
+printf 'garbage\n' >"$work/bad.wmrec"
+s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key k1 --record "$work/bad.wmrec")
+check "malformed record is an error" test "$s" -ge 2
+check "malformed record: one error line" test "$(wc -l <"$work/err")" -eq 1
+s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key k1 --record "$work/marked.off.wmrec" --max-pfa 2)
+check "bad --max-pfa is an error" test "$s" -ge 2
+# a suspect with another connectivity (a different model) is reported, not crashed on
+printf 'OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n' >"$work/tet.off"
+s=$(status_of "$tool" detect "$work/original.off" "$work/tet.off" --key k1 --record "$work/marked.off.wmrec")
+check "other connectivity is an error" test "$s" -ge 2
+check "other connectivity says why" grep -q "connectivity" "$work/err"
+
+# help for every verb, info and attack
+for v in embed detect info attack; do
+  s=$(status_of "$tool" "$v" --help)
+  check "$v --help exits 0" test "$s" -eq 0
+done
+s=$(status_of "$tool" info "$work/original.off" --json)
+check "info exits 0" test "$s" -eq 0
+check "info --json has vertices" grep -q '"vertices":' "$work/out"
+s=$(status_of "$tool" attack "$work/marked.off" "$work/attacked.off" --noise 0.001 --relax 2)
+check "attack exits 0" test "$s" -eq 0
+s=$(status_of "$tool" detect "$work/original.off" "$work/attacked.off" --key k1 --record "$work/marked.off.wmrec")
+check "mildly attacked copy detected" test "$s" -eq 0
+s=$(status_of "$tool" frobnicate)
+check "unknown verb is an error" test "$s" -ge 2
+check "no temporary files left behind" test -z "$(find "$work" -name '.*.tmp*')"
+
+echo "cli: $passes passed, $failures failed"
+test "$failures" -eq 0

@@ -6,8 +6,9 @@
 // Watermark_embedder, which then marks C copies (default 10) with the keys buyer-1 ... buyer-C
 // (closed loop unless --open-loop). Every copy is tested with its own buyer's record and key,
 // and once with the record and key of the next buyer (which must not detect). Each record
-// marks its own vertices, so detection builds one Watermark_detector per buyer; that cost is
-// reported apart from the tests themselves. Prints one JSON object; times are medians over
+// marks its own vertices, so detection needs one Watermark_detector per buyer; here they share
+// the embedder's pyramid ("detector_build_seconds"), and one detector rebuilt from the
+// original alone is timed as well ("standalone_detector_seconds"). Prints one JSON object; times are medians over
 // the copies unless named otherwise.
 
 #include <cgal_wm/io.h>
@@ -121,7 +122,7 @@ int main(int argc, char** argv)
     double cross_max = -std::numeric_limits<double>::infinity(), cross_min_p = 1.;
     for (std::size_t c = 0; c < copies; ++c) {
       t0 = std::chrono::steady_clock::now();
-      const cgal_wm::Watermark_detector<K> detector(mesh, marked[c].record);
+      const cgal_wm::Watermark_detector<K> detector(embedder, marked[c].record);
       build_times.push_back(seconds_since(t0));
 
       t0 = std::chrono::steady_clock::now();
@@ -158,6 +159,13 @@ int main(int argc, char** argv)
     out["first_embed_seconds"] = embed_times.front(); // includes filling the embedder's level cache
     out["copies_per_second"] = double(copies) / embed_total;
     out["detector_build_seconds"] = median(build_times);
+    {
+      const auto t1 = std::chrono::steady_clock::now();
+      const cgal_wm::Watermark_detector<K> standalone(mesh, marked.front().record);
+      out["standalone_detector_seconds"] = seconds_since(t1);
+      all_detected = all_detected && standalone.detect(marked.front().positions, keys.front()).detected;
+      out["all_detected"] = all_detected;
+    }
     out["detect_seconds"] = median(detect_times);
     out["all_detected"] = all_detected;
     out["own_min_correlation"] = own_min;

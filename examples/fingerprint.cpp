@@ -40,10 +40,11 @@ int main(int argc, char** argv)
     cgal_wm::set_positions(leaked, copies[1].positions);
     cgal_wm::add_uniform_noise(leaked, 0.002, 7);
 
-    // Each buyer's record marks different vertices, hence one detector per buyer.
+    // Each buyer's record marks different vertices, hence one detector per buyer; built from
+    // the embedder, they share its pyramid instead of rebuilding it.
     std::vector<std::size_t> accused;
     for (std::size_t b = 0; b < keys.size(); ++b) {
-      const cgal_wm::Watermark_detector<Kernel> detector(original, copies[b].record);
+      const cgal_wm::Watermark_detector<Kernel> detector(embedder, copies[b].record);
       const auto d = detector.detect(leaked, keys[b]);
       std::cout << "buyer " << b + 1 << ": correlation " << d.correlation << ", p-value " << d.p_value
                 << (d.detected ? "  <- watermark found" : "") << "\n";

@@ -183,25 +183,25 @@ public:
       for (double r = double(n) / 4.; r >= double(bottom); r *= 0.8) ladder_.push_back(std::size_t(r));
       if (ladder_.empty()) ladder_.push_back(bottom);
     }
-    pyramid_ = build_pyramid_impl<Kernel>(
+    pyramid_ = std::make_shared<const Mesh_pyramid<Kernel>>(build_pyramid_impl<Kernel>(
         original, bottom,
         parameters::min_triangle_angle(options.min_triangle_angle,
-                                       parameters::max_normal_change(options.max_normal_change, np)));
-    const auto& pos = pyramid_.original_positions();
+                                       parameters::max_normal_change(options.max_normal_change, np))));
+    const auto& pos = pyramid_->original_positions();
     CGAL::Bbox_3 bb;
     for (const auto& p : pos) bb += p.bbox();
     largest_side_ = std::max({bb.xmax() - bb.xmin(), bb.ymax() - bb.ymin(), bb.zmax() - bb.zmin()});
     diagonal_ = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
                           CGAL::square(bb.zmax() - bb.zmin()));
-    digest_ = mesh_digest(pos, pyramid_.fine_faces());
+    digest_ = mesh_digest(pos, pyramid_->fine_faces());
     ladder_.erase(std::remove_if(ladder_.begin(), ladder_.end(),
-                                 [&](std::size_t l) { return l < pyramid_.coarse_vertex_count(); }),
+                                 [&](std::size_t l) { return l < pyramid_->coarse_vertex_count(); }),
                   ladder_.end());
-    if (ladder_.empty()) ladder_.push_back(pyramid_.coarse_vertex_count());
+    if (ladder_.empty()) ladder_.push_back(pyramid_->coarse_vertex_count());
   }
 
   /// The pyramid of the original.
-  const Mesh_pyramid<Kernel>& pyramid() const { return pyramid_; }
+  const Mesh_pyramid<Kernel>& pyramid() const { return *pyramid_; }
   /// The options in force.
   const Embedding_options& options() const { return options_; }
 
@@ -246,7 +246,7 @@ public:
   std::vector<int> extract(const std::vector<Point_3>& suspect, const Watermark_record& record,
                            const std::vector<char>* missing = nullptr) const
   {
-    return extract_impl(pyramid_, level_positions(record.level), suspect, record, missing);
+    return extract_impl(*pyramid_, level_positions(record.level), suspect, record, missing);
   }
 
 private:
@@ -256,7 +256,18 @@ private:
     std::vector<std::vector<Index>> ring;      // 1-ring at this level, for present vertices
     std::vector<double> min_edge;              // per vertex, 0 when absent
     std::vector<Index> present;
+    std::unique_ptr<Pyramid_analysis<Kernel>> analysis; // with details, filled on first embedding
+    std::vector<std::ptrdiff_t> row_of;                 // vertex -> index in `present`, lazily
   };
+
+  // The original's analysis down to `L`, with details, computed once per level.
+  const Pyramid_analysis<Kernel>& analysis_at(const Level& L) const
+  {
+    if (!L.analysis)
+      const_cast<Level&>(L).analysis =
+          std::make_unique<Pyramid_analysis<Kernel>>(pyramid_->analyze(pyramid_->original_positions(), L.n));
+    return *L.analysis;
+  }
   struct Choice {
     const Level* level = nullptr;
     std::vector<Marked_vertex> marked;
@@ -271,9 +282,10 @@ private:
   // below a quarter of the median) are replaced by the next candidates in key order.
   void prefer_responsive(Choice& c, const std::string& key, std::size_t bits) const
   {
-    std::vector<char> banned(pyramid_.fine_vertex_count(), 0);
+    std::vector<char> banned(pyramid_->fine_vertex_count(), 0);
+    Response_columns columns;
     for (int round = 0; round < 4 && !c.marked.empty(); ++round) {
-      c.response = coarse_response(c);
+      c.response = coarse_response(c, columns);
       std::vector<double> diag(c.marked.size());
       for (std::size_t j = 0; j < diag.size(); ++j) diag[j] = c.response(Eigen::Index(j), Eigen::Index(j));
       std::vector<double> sorted = diag;
@@ -288,7 +300,7 @@ private:
       if (!weak) return;
       c = select(*c.level, key, bits, &banned);
     }
-    if (!c.marked.empty()) c.response = coarse_response(c);
+    if (!c.marked.empty()) c.response = coarse_response(c, columns);
   }
 
   const std::vector<Point_3>& level_positions(std::size_t n) const { return level(n).coarse; }
@@ -299,15 +311,15 @@ private:
     if (it != levels_.end()) return *it->second;
     auto L = std::make_unique<Level>();
     L->n = n;
-    L->coarse = pyramid_.replay(pyramid_.original_positions(), n);
+    L->coarse = pyramid_->replay(pyramid_->original_positions(), n);
     Pyramid_analysis<Kernel> a;
     a.level = n;
     a.positions = L->coarse;
     CGAL::Surface_mesh<Point_3> m;
-    const auto ids = extract_level_mesh(pyramid_, a, m);
+    const auto ids = extract_level_mesh(*pyramid_, a, m);
     L->present = ids;
-    L->ring.assign(pyramid_.fine_vertex_count(), {});
-    L->min_edge.assign(pyramid_.fine_vertex_count(), 0.);
+    L->ring.assign(pyramid_->fine_vertex_count(), {});
+    L->min_edge.assign(pyramid_->fine_vertex_count(), 0.);
     for (auto v : vertices(m)) {
       const Index id = ids[v.idx()];
       double lm = std::numeric_limits<double>::infinity();
@@ -333,7 +345,7 @@ private:
       if (L.min_edge[v] > T) candidates.push_back(v);
     Keyed_generator g(key, "order");
     g.shuffle(candidates);
-    std::vector<char> blocked(pyramid_.fine_vertex_count(), 0);
+    std::vector<char> blocked(pyramid_->fine_vertex_count(), 0);
     const std::size_t want = (bits + 2) / 3;
     for (Index v : candidates) {
       if (c.marked.size() == want) break;
@@ -383,7 +395,7 @@ private:
   // The RMS displacement of the paper's open-loop embedding of `w` with `choice`.
   double open_loop_rms(const Choice& choice, const std::vector<int>& w) const
   {
-    Pyramid_analysis<Kernel> a = pyramid_.analyze(pyramid_.original_positions(), choice.level->n);
+    Pyramid_analysis<Kernel> a = analysis_at(*choice.level);
     std::size_t k = 0;
     for (const auto& m : choice.marked) {
       const auto v = m.vertex;
@@ -392,7 +404,7 @@ private:
       const auto& p = a.positions[v];
       a.positions[v] = Point_3(p.x() + d[0], p.y() + d[1], p.z() + d[2]);
     }
-    return internal::rms_displacement(pyramid_.synthesize(a), pyramid_.original_positions(), diagonal_);
+    return internal::rms_displacement(pyramid_->synthesize(a), pyramid_->original_positions(), diagonal_);
   }
 
   // `open_budget`: the distortion budget of the closed loop when no target RMS is set (the
@@ -403,8 +415,8 @@ private:
     const Level& L = *choice.level;
     const std::size_t M = choice.marked.size();
     const double alpha = options_.strength;
-    Pyramid_analysis<Kernel> base = pyramid_.analyze(pyramid_.original_positions(), L.n);
-    const auto& original = pyramid_.original_positions();
+    const Pyramid_analysis<Kernel>& base = analysis_at(L);
+    const auto& original = pyramid_->original_positions();
 
     // offsets as 3 x M (coordinate-major); unused coordinates of the last vertex stay 0
     auto synth = [&](const std::vector<double>& delta) {
@@ -414,10 +426,10 @@ private:
         const auto& p = a.positions[v];
         a.positions[v] = Point_3(p.x() + delta[j], p.y() + delta[M + j], p.z() + delta[2 * M + j]);
       }
-      return pyramid_.synthesize(a);
+      return pyramid_->synthesize(a);
     };
     auto offsets = [&](const std::vector<Point_3>& fine) {
-      const auto coarse = pyramid_.replay(fine, L.n);
+      const auto coarse = pyramid_->replay(fine, L.n);
       std::vector<double> e(3 * M);
       for (std::size_t j = 0; j < M; ++j)
         for (int c = 0; c < 3; ++c)
@@ -440,18 +452,18 @@ private:
 
     // Scales delta so that the fine displacement spends exactly the budget; returns the
     // factor applied (the map is close to linear, so two or three passes suffice).
+    // On return `fine` is the synthesis of `d`.
     auto spend_budget = [&](std::vector<double>& d) {
       double total = 1.;
       for (int pass = 0; pass < 3; ++pass) {
-        fine = synth(d);
         const double rms = internal::rms_displacement(fine, original, diagonal_);
         if (!(rms > 0.)) break;
         const double f = budget / rms;
         if (std::abs(f - 1.) < 1e-3) break;
         for (auto& x : d) x *= f;
         total *= f;
+        fine = synth(d);
       }
-      fine = synth(d);
       return total;
     };
 
@@ -485,6 +497,10 @@ private:
       for (unsigned round = 0; round < rounds; ++round) {
         for (unsigned it = 0; it < options_.iterations; ++it) {
           const std::vector<double> e = offsets(fine);
+          bool short_of_goal = false;
+          for (std::size_t k = 0; k < e.size() && !short_of_goal; ++k)
+            short_of_goal = scale[k] > 0. && e[k] * target[k] < 0.999 * level_scale * target[k] * target[k];
+          if (!short_of_goal) break; // every coordinate carries its goal: nothing to correct
           for (int c = 0; c < 3; ++c) {
             Eigen::VectorXd r(M);
             for (std::size_t j = 0; j < M; ++j) {
@@ -500,12 +516,14 @@ private:
           }
           fine = synth(delta);
         }
-        level_scale *= spend_budget(delta);
+        const double f = spend_budget(delta);
+        level_scale *= f;
         const auto q = quality(offsets(fine));
         if (q < best_q) {
           best_q = q;
           best = delta;
         }
+        if (q.first == 0 && std::abs(f - 1.) < 0.02) break; // converged at the budget
       }
       delta = best;
       fine = synth(delta);
@@ -517,12 +535,12 @@ private:
     out.positions = fine;
     out.watermark = w;
     Watermark_record& r = out.record;
-    r.vertices = pyramid_.fine_vertex_count();
-    r.faces = pyramid_.fine_faces().size();
+    r.vertices = pyramid_->fine_vertex_count();
+    r.faces = pyramid_->fine_faces().size();
     r.original_digest = digest_;
     r.largest_side = largest_side_;
     r.diagonal = diagonal_;
-    r.pyramid_coarse_vertices = pyramid_.coarse_vertex_count();
+    r.pyramid_coarse_vertices = pyramid_->coarse_vertex_count();
     r.min_triangle_angle = options_.min_triangle_angle;
     r.max_normal_change = options_.max_normal_change;
     r.level = L.n;
@@ -535,7 +553,7 @@ private:
     r.message = message;
     r.marked = choice.marked;
     r.rms = internal::rms_displacement(fine, original, diagonal_, &r.max);
-    const auto x = extract_impl(pyramid_, L.coarse, fine, r, nullptr);
+    const auto x = extract_impl(*pyramid_, L.coarse, fine, r, nullptr);
     out.unattacked_correlation = linear_correlation(x, w).value;
     std::size_t wrong = 0;
     for (std::size_t k = 0; k < w.size(); ++k) wrong += (x[k] != w[k]);
@@ -547,26 +565,49 @@ private:
   // J (M x M): response of the re-analysed coarse coordinate of marked vertex i to a unit
   // edit of marked vertex j's coarse coordinate, through zero-detail synthesis and replay.
   // It is the same for x, y and z (both operators act per coordinate).
-  Eigen::MatrixXd coarse_response(const Choice& choice) const
+  // Columns of the coarse response, one per edited vertex, each holding the response at every
+  // vertex present on the level (in the order of Level::present). The columns do not depend on
+  // which other vertices are marked, so the replacement rounds only compute new ones.
+  using Response_columns = std::map<Index, std::vector<double>>;
+
+  Eigen::MatrixXd coarse_response(const Choice& choice, Response_columns& columns) const
   {
-    const std::size_t M = choice.marked.size(), N = pyramid_.fine_vertex_count(), level_n = choice.level->n;
-    Eigen::MatrixXd J(M, M);
-    const std::size_t block = std::max<std::size_t>(1, std::min<std::size_t>(M, (std::size_t(1) << 25) / std::max<std::size_t>(1, N)));
+    const Level& L = *choice.level;
+    const std::size_t M = choice.marked.size(), N = pyramid_->fine_vertex_count();
+    std::vector<Index> missing;
+    for (const auto& m : choice.marked)
+      if (!columns.count(m.vertex)) missing.push_back(m.vertex);
+    const std::size_t block =
+        std::max<std::size_t>(1, std::min<std::size_t>(missing.size(), (std::size_t(1) << 25) / std::max<std::size_t>(1, N)));
     std::vector<double> values;
-    for (std::size_t j0 = 0; j0 < M; j0 += block) {
-      const std::size_t B = std::min(block, M - j0);
+    for (std::size_t j0 = 0; j0 < missing.size(); j0 += block) {
+      const std::size_t B = std::min(block, missing.size() - j0);
       values.assign(N * B, 0.);
-      for (std::size_t b = 0; b < B; ++b) values[std::size_t(choice.marked[j0 + b].vertex) * B + b] = 1.;
-      pyramid_.subdivide_channels(values, B, level_n);
-      pyramid_.replay_channels(values, B, level_n);
+      for (std::size_t b = 0; b < B; ++b) values[std::size_t(missing[j0 + b]) * B + b] = 1.;
+      pyramid_->subdivide_channels(values, B, L.n);
+      pyramid_->replay_channels(values, B, L.n);
+      for (std::size_t b = 0; b < B; ++b) {
+        std::vector<double>& col = columns[missing[j0 + b]];
+        col.resize(L.present.size());
+        for (std::size_t i = 0; i < L.present.size(); ++i) col[i] = values[std::size_t(L.present[i]) * B + b];
+      }
+    }
+    if (L.row_of.empty()) {
+      auto& row_of = const_cast<Level&>(L).row_of;
+      row_of.assign(N, -1);
+      for (std::size_t i = 0; i < L.present.size(); ++i) row_of[L.present[i]] = std::ptrdiff_t(i);
+    }
+    Eigen::MatrixXd J(M, M);
+    for (std::size_t j = 0; j < M; ++j) {
+      const std::vector<double>& col = columns.at(choice.marked[j].vertex);
       for (std::size_t i = 0; i < M; ++i)
-        for (std::size_t b = 0; b < B; ++b) J(Eigen::Index(i), Eigen::Index(j0 + b)) = values[std::size_t(choice.marked[i].vertex) * B + b];
+        J(Eigen::Index(i), Eigen::Index(j)) = col[std::size_t(L.row_of[choice.marked[i].vertex])];
     }
     return J;
   }
 
   Embedding_options options_;
-  Mesh_pyramid<Kernel> pyramid_;
+  std::shared_ptr<const Mesh_pyramid<Kernel>> pyramid_;
   std::vector<std::size_t> ladder_;
   double largest_side_ = 0., diagonal_ = 0.;
   std::uint64_t digest_ = 0;
@@ -599,17 +640,31 @@ public:
     if (pos.size() != record.vertices || fs.size() != record.faces || mesh_digest(pos, fs) != record.original_digest)
       throw Record_error("cgal_wm: this record was not made from this original mesh (vertex count, faces or "
                          "coordinates differ)");
-    pyramid_ = build_pyramid_impl<Kernel>(
+    pyramid_ = std::make_shared<const Mesh_pyramid<Kernel>>(build_pyramid_impl<Kernel>(
         original, record.pyramid_coarse_vertices,
         parameters::min_triangle_angle(record.min_triangle_angle,
-                                       parameters::max_normal_change(record.max_normal_change, np)));
-    if (pyramid_.coarse_vertex_count() > record.level)
+                                       parameters::max_normal_change(record.max_normal_change, np))));
+    if (pyramid_->coarse_vertex_count() > record.level)
       throw Record_error("cgal_wm: the original's pyramid does not reach the record's level");
-    reference_ = pyramid_.replay(pyramid_.original_positions(), record.level);
+    reference_ = pyramid_->replay(pyramid_->original_positions(), record.level);
+  }
+
+  /// Shares the pyramid of `embedder` (which marked the copies of `record`): no rebuild, so a
+  /// model shop can test a leaked copy against every buyer's record cheaply.
+  /// \throws Record_error if `record` was not made from the embedder's original and options.
+  Watermark_detector(const Watermark_embedder<Kernel>& embedder, const Watermark_record& record)
+      : record_(record), pyramid_(embedder.pyramid_)
+  {
+    const auto& o = embedder.options();
+    if (record.original_digest != embedder.digest_ || record.vertices != pyramid_->fine_vertex_count() ||
+        record.min_triangle_angle != o.min_triangle_angle || record.max_normal_change != o.max_normal_change ||
+        record.level < pyramid_->coarse_vertex_count())
+      throw Record_error("cgal_wm: this record was not made with this embedder's original and pyramid");
+    reference_ = pyramid_->replay(pyramid_->original_positions(), record.level);
   }
 
   /// The original's pyramid.
-  const Mesh_pyramid<Kernel>& pyramid() const { return pyramid_; }
+  const Mesh_pyramid<Kernel>& pyramid() const { return *pyramid_; }
   /// The record.
   const Watermark_record& record() const { return record_; }
 
@@ -626,7 +681,7 @@ public:
                            "available yet)");
     Detection_result d;
     d.max_false_positive_rate = max_false_positive_rate;
-    d.extracted = Watermark_embedder<Kernel>::extract_impl(pyramid_, reference_, suspect, record_, missing);
+    d.extracted = Watermark_embedder<Kernel>::extract_impl(*pyramid_, reference_, suspect, record_, missing);
     // The reference bits come from the key (and, for a message, the text kept in the record);
     // the message is read from the extracted bits independently, so an unreadable message
     // does not prevent a decision on the correlation.
@@ -661,7 +716,7 @@ public:
   template <typename TriangleMesh>
   Detection_result detect(const TriangleMesh& suspect, const std::string& key, double max_false_positive_rate = 1e-6) const
   {
-    check_same_connectivity(pyramid_, suspect);
+    check_same_connectivity(*pyramid_, suspect);
     std::vector<Point_3> pos;
     for (const auto& p : get_positions(suspect)) pos.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
     return detect(pos, key, max_false_positive_rate);
@@ -669,7 +724,7 @@ public:
 
 private:
   Watermark_record record_;
-  Mesh_pyramid<Kernel> pyramid_;
+  std::shared_ptr<const Mesh_pyramid<Kernel>> pyramid_;
   std::vector<Point_3> reference_;
 };
 

@@ -1,0 +1,263 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef CGAL_WM_REGISTRATION_H
+#define CGAL_WM_REGISTRATION_H
+
+/// \file registration.h
+/// Automatic similarity registration of a suspect onto the original (docs/algorithm.md §8):
+/// an initial alignment from surface moments, with every principal-axis sign and order
+/// ambiguity tried, then a trimmed ICP whose step is the closed-form least-squares similarity.
+
+#include <cgal_wm/exceptions.h>
+#include <cgal_wm/metrics.h>
+
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/Kernel_traits.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace cgal_wm {
+
+/// \defgroup cgal_wm_registration Registration
+
+/// \ingroup cgal_wm_registration
+/// `x -> scale * rotation * x + translation`.
+struct Similarity {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  double scale = 1.;
+
+  Eigen::Vector3d operator()(const Eigen::Vector3d& x) const { return scale * (rotation * x) + translation; }
+  /// The inverse transform.
+  Similarity inverse() const
+  {
+    Similarity s;
+    s.rotation = rotation.transpose();
+    s.scale = 1. / scale;
+    s.translation = -(s.scale * (s.rotation * translation));
+    return s;
+  }
+};
+
+/// \ingroup cgal_wm_registration
+/// Parameters of `register_suspect()`.
+struct Registration_options {
+  /// Fraction of the point pairs with the largest distances left out of every ICP step and of
+  /// the energy, so that cropped or added parts do not bias the fit. Default 0.1.
+  double trim = 0.1;
+  /// ICP iterations for each of the 24 initial alignments. Default 8.
+  unsigned trial_iterations = 8;
+  /// ICP iterations from the best initial alignment. Default 100.
+  unsigned iterations = 100;
+  /// Stop when the relative energy decrease of a step is below this. Default 1e-12.
+  double tolerance = 1e-12;
+  /// At most this many suspect vertices are used (an evenly strided subset). Default 20000.
+  std::size_t max_points = 20000;
+  /// At most this many of them are used to rank the 24 initial alignments. Default 1500.
+  std::size_t trial_points = 1500;
+};
+
+/// \ingroup cgal_wm_registration
+/// The result of a registration.
+struct Registration_result {
+  /// Maps suspect coordinates into the original's frame.
+  Similarity transform;
+  /// RMS distance of the kept (untrimmed) pairs after registration, relative to the
+  /// original's bounding-box diagonal.
+  double residual = 0.;
+  /// ICP iterations run from the best initial alignment.
+  unsigned iterations = 0;
+};
+
+namespace internal {
+
+// Area-weighted centroid and covariance of a triangle soup (exact second moments of the
+// surface, so that they do not depend on how the surface is sampled by vertices).
+inline void surface_moments(const std::vector<Eigen::Vector3d>& p, const std::vector<std::array<std::size_t, 3>>& f,
+                            Eigen::Vector3d& centroid, Eigen::Matrix3d& covariance, double& area)
+{
+  area = 0.;
+  centroid.setZero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (const auto& t : f) {
+    const Eigen::Vector3d &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
+    const double A = 0.5 * (b - a).cross(c - a).norm();
+    area += A;
+    centroid += A * (a + b + c) / 3.;
+    // ∫ x xᵀ dA over a triangle = A/12 (Σ v vᵀ + (Σ v)(Σ v)ᵀ)
+    const Eigen::Vector3d s = a + b + c;
+    second += A / 12. * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+  }
+  if (!(area > 0.)) throw Invalid_mesh_error("cgal_wm: a mesh of zero area cannot be registered");
+  centroid /= area;
+  covariance = second / area - centroid * centroid.transpose();
+}
+
+// Closed-form least-squares similarity mapping xs onto ys (Umeyama 1991).
+inline Similarity fit_similarity(const std::vector<Eigen::Vector3d>& xs, const std::vector<Eigen::Vector3d>& ys)
+{
+  const double n = double(xs.size());
+  Eigen::Vector3d mx = Eigen::Vector3d::Zero(), my = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    mx += xs[i];
+    my += ys[i];
+  }
+  mx /= n;
+  my /= n;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  double var = 0.;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    cov += (ys[i] - my) * (xs[i] - mx).transpose();
+    var += (xs[i] - mx).squaredNorm();
+  }
+  cov /= n;
+  var /= n;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.) D(2, 2) = -1.;
+  Similarity s;
+  s.rotation = svd.matrixU() * D * svd.matrixV().transpose();
+  s.scale = var > 0. ? (svd.singularValues().asDiagonal() * D).trace() / var : 1.;
+  s.translation = my - s.scale * (s.rotation * mx);
+  return s;
+}
+
+} // namespace internal
+
+/// \ingroup cgal_wm_registration
+/// Registers `suspect` onto `original` with a similarity (rotation, translation, uniform
+/// scale), with no user input.
+///
+/// Initial alignment: the surface centroids, the ratio of the surfaces' RMS radii, and the
+/// principal axes of the surface covariances; the 24 rotations that map the suspect's axes
+/// onto the original's (every sign and order) are each refined by a few ICP steps, and the one
+/// with the lowest trimmed energy is refined to convergence. An ICP step pairs every used
+/// suspect vertex with its nearest point on the original (AABB tree), drops the `trim`
+/// fraction of pairs with the largest distances, and fits the least-squares similarity in
+/// closed form. The energy is the mean squared distance of the kept pairs.
+///
+/// \tparam TriangleMesh a model of `FaceListGraph` with an internal point map (both meshes)
+/// \throws Invalid_mesh_error for empty or zero-area meshes
+template <typename TriangleMesh>
+Registration_result register_suspect(const TriangleMesh& original, const TriangleMesh& suspect,
+                                     const Registration_options& o = Registration_options())
+{
+  using Point = typename boost::property_traits<
+      typename boost::property_map<TriangleMesh, CGAL::vertex_point_t>::const_type>::value_type;
+  using K = typename CGAL::Kernel_traits<Point>::Kernel;
+  using Primitive = CGAL::AABB_face_graph_triangle_primitive<TriangleMesh>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+
+  auto read = [](const TriangleMesh& m, std::vector<Eigen::Vector3d>& p, std::vector<std::array<std::size_t, 3>>& f) {
+    auto vim = internal::make_vertex_indices(m);
+    for (auto v : vertices(m)) {
+      const auto& q = get(CGAL::vertex_point, m, v);
+      p.emplace_back(CGAL::to_double(q.x()), CGAL::to_double(q.y()), CGAL::to_double(q.z()));
+    }
+    for (const auto& t : internal::read_faces(m, vim)) f.push_back({t[0], t[1], t[2]});
+  };
+  std::vector<Eigen::Vector3d> po, ps;
+  std::vector<std::array<std::size_t, 3>> fo, fs;
+  read(original, po, fo);
+  read(suspect, ps, fs);
+  if (po.empty() || ps.empty()) throw Invalid_mesh_error("cgal_wm: cannot register an empty mesh");
+  Eigen::Vector3d co, cs;
+  Eigen::Matrix3d Co, Cs;
+  double ao, as;
+  internal::surface_moments(po, fo, co, Co, ao);
+  internal::surface_moments(ps, fs, cs, Cs, as);
+  const double diag = bounding_box_diagonal(original);
+
+  Tree tree(faces(original).first, faces(original).second, original);
+  tree.accelerate_distance_queries();
+
+  std::vector<Eigen::Vector3d> all_used, trial_used, used;
+  auto subsample = [&](std::size_t at_most, std::vector<Eigen::Vector3d>& out) {
+    const std::size_t stride = std::max<std::size_t>(1, (ps.size() + at_most - 1) / std::max<std::size_t>(1, at_most));
+    for (std::size_t i = 0; i < ps.size(); i += stride) out.push_back(ps[i]);
+  };
+  subsample(o.max_points, all_used);
+  subsample(std::min(o.trial_points, o.max_points), trial_used);
+
+  std::vector<Eigen::Vector3d> xs, ys;
+  std::vector<std::pair<double, std::size_t>> order;
+  auto pair_up = [&](const Similarity& T, std::vector<Eigen::Vector3d>& kx, std::vector<Eigen::Vector3d>& ky) {
+    xs.resize(used.size());
+    ys.resize(used.size());
+    order.resize(used.size());
+    for (std::size_t i = 0; i < used.size(); ++i) {
+      xs[i] = T(used[i]);
+      const auto c = tree.closest_point(Point(xs[i].x(), xs[i].y(), xs[i].z()));
+      ys[i] = Eigen::Vector3d(CGAL::to_double(c.x()), CGAL::to_double(c.y()), CGAL::to_double(c.z()));
+      order[i] = {(xs[i] - ys[i]).squaredNorm(), i};
+    }
+    const std::size_t keep = std::max<std::size_t>(3, std::size_t(double(used.size()) * (1. - o.trim)));
+    std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(std::min(keep, order.size()) - 1), order.end());
+    kx.clear();
+    ky.clear();
+    double e = 0.;
+    for (std::size_t k = 0; k < std::min(keep, order.size()); ++k) {
+      kx.push_back(used[order[k].second]);
+      ky.push_back(ys[order[k].second]);
+      e += order[k].first;
+    }
+    return e / double(kx.size());
+  };
+  auto icp = [&](Similarity T, unsigned iterations, double& energy, unsigned& ran) {
+    std::vector<Eigen::Vector3d> kx, ky;
+    energy = pair_up(T, kx, ky);
+    for (ran = 0; ran < iterations; ++ran) {
+      const Similarity next = internal::fit_similarity(kx, ky);
+      const double e = pair_up(next, kx, ky);
+      const bool done = e >= energy * (1. - o.tolerance);
+      if (e <= energy) {
+        T = next;
+        energy = e;
+      }
+      if (done) break;
+    }
+    return T;
+  };
+
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eo(Co), es(Cs);
+  const double s0 = std::sqrt(Co.trace() / std::max(Cs.trace(), std::numeric_limits<double>::min()));
+  Similarity best;
+  double best_e = std::numeric_limits<double>::infinity();
+  used = trial_used;
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (const auto& perm : perms)
+    for (int signs = 0; signs < 8; ++signs) {
+      Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+      for (int r = 0; r < 3; ++r) P(r, perm[r]) = (signs >> r & 1) ? -1. : 1.;
+      const Eigen::Matrix3d R = eo.eigenvectors() * P * es.eigenvectors().transpose();
+      if (R.determinant() < 0.) continue; // rotations only: 24 of the 48
+      Similarity T;
+      T.rotation = R;
+      T.scale = s0;
+      T.translation = co - s0 * (R * cs);
+      double e;
+      unsigned ran;
+      T = icp(T, o.trial_iterations, e, ran);
+      if (e < best_e) {
+        best_e = e;
+        best = T;
+      }
+    }
+  Registration_result r;
+  double e;
+  used = all_used;
+  r.transform = icp(best, o.iterations, e, r.iterations);
+  r.residual = std::sqrt(e) / diag;
+  return r;
+}
+
+} // namespace cgal_wm
+
+#endif // CGAL_WM_REGISTRATION_H

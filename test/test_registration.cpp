@@ -1,0 +1,99 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+// Registration (docs/algorithm.md §8): exact copies under random similarities are recovered.
+
+#include "test_util.h"
+
+#include <cgal_wm/random.h>
+#include <cgal_wm/registration.h>
+
+#include <CGAL/Polygon_mesh_processing/clip.h>
+
+using test::K;
+using test::Mesh;
+using test::Point;
+
+namespace {
+
+// A random similarity: rotation from a uniform random unit quaternion, scale log-uniform in
+// [0.1, 10], translation up to ten diagonals.
+cgal_wm::Similarity random_similarity(cgal_wm::Keyed_generator& g, double diagonal)
+{
+  Eigen::Quaterniond q;
+  do {
+    q = Eigen::Quaterniond(2. * g.uniform01() - 1., 2. * g.uniform01() - 1., 2. * g.uniform01() - 1.,
+                           2. * g.uniform01() - 1.);
+  } while (q.norm() > 1. || q.norm() < 0.1);
+  q.normalize();
+  cgal_wm::Similarity s;
+  s.rotation = q.toRotationMatrix();
+  s.scale = std::pow(10., 2. * g.uniform01() - 1.);
+  s.translation = Eigen::Vector3d(g.uniform01() - 0.5, g.uniform01() - 0.5, g.uniform01() - 0.5) * 20. * diagonal;
+  return s;
+}
+
+Mesh transformed(const Mesh& m, const cgal_wm::Similarity& s)
+{
+  Mesh out = m;
+  for (auto v : vertices(out)) {
+    const Point& p = out.point(v);
+    const Eigen::Vector3d x = s(Eigen::Vector3d(p.x(), p.y(), p.z()));
+    out.point(v) = Point(x.x(), x.y(), x.z());
+  }
+  return out;
+}
+
+} // namespace
+
+TEST_CASE("an exact copy under a random similarity is recovered to 1e-6", "[registration]")
+{
+  cgal_wm::Keyed_generator g(std::uint64_t(42));
+  for (const std::string name : {"head", "elephant", "fandisk", "camel"}) {
+    const Mesh m = test::load(name);
+    const double diag = test::diagonal(m);
+    for (int trial = 0; trial < 3; ++trial) {
+      const auto s = random_similarity(g, diag);
+      const Mesh suspect = transformed(m, s);
+      const auto r = cgal_wm::register_suspect(m, suspect);
+      double worst = 0.;
+      for (auto v : vertices(m)) {
+        const Point& q = suspect.point(v);
+        const Eigen::Vector3d back = r.transform(Eigen::Vector3d(q.x(), q.y(), q.z()));
+        const Point& p = m.point(v);
+        worst = std::max(worst, (back - Eigen::Vector3d(p.x(), p.y(), p.z())).norm());
+      }
+      INFO(name << " trial " << trial << ": scale " << s.scale << ", recovered scale " << 1. / r.transform.scale
+                << ", worst vertex error " << worst / diag << " of the diagonal, residual " << r.residual);
+      CHECK(worst <= 1e-6 * diag);
+      CHECK(r.residual <= 1e-6);
+      CHECK(r.transform.scale * s.scale == Approx(1.).epsilon(1e-6));
+    }
+  }
+}
+
+TEST_CASE("registration of a copy with a quarter cropped away stays accurate", "[registration]")
+{
+  cgal_wm::Keyed_generator g(std::uint64_t(7));
+  for (const std::string name : {"elephant", "camel"}) {
+    const Mesh m = test::load(name);
+    const double diag = test::diagonal(m);
+    const auto b = CGAL::Polygon_mesh_processing::bbox(m);
+    Mesh cropped = m;
+    // keep x below the three-quarter mark: a quarter of the bounding box removed
+    const double cut = b.xmin() + 0.75 * (b.xmax() - b.xmin());
+    CGAL::Polygon_mesh_processing::clip(cropped, K::Plane_3(1., 0., 0., -cut), CGAL::parameters::clip_volume(false));
+    REQUIRE(cropped.number_of_faces() > 0);
+    const auto s = random_similarity(g, diag);
+    const Mesh suspect = transformed(cropped, s);
+    const auto r = cgal_wm::register_suspect(m, suspect);
+    // every suspect vertex lies on the original again
+    double worst = 0.;
+    for (auto v : vertices(suspect)) {
+      const Point& q = suspect.point(v);
+      const Eigen::Vector3d back = r.transform(Eigen::Vector3d(q.x(), q.y(), q.z()));
+      const Eigen::Vector3d expected = s.inverse()(Eigen::Vector3d(q.x(), q.y(), q.z()));
+      worst = std::max(worst, (back - expected).norm());
+    }
+    INFO(name << ": worst error " << worst / diag << " of the diagonal, residual " << r.residual);
+    CHECK(worst <= 1e-6 * diag);
+  }
+}

@@ -212,10 +212,15 @@ int cmd_detect(const std::vector<std::string>& args)
                                                                            "the secret key")(
       "record", po::value<std::string>()->required(), "the record written by embed")(
       "max-pfa", po::value<double>()->default_value(1e-6), "false-positive rate of the decision")(
+      "no-registration", "do not register the suspect onto the original")(
+      "no-resampling", "do not resample a suspect whose connectivity differs (it is then refused)")(
       "json", "print one JSON object on stdout");
   po::positional_options_description pos;
   pos.add("original", 1).add("suspect", 1);
   const auto vm = parse("detect", args, o, pos, usage);
+  cgal_wm::Copy_detection_options copy_options;
+  copy_options.registration = !vm.count("no-registration");
+  copy_options.resampling = !vm.count("no-resampling");
   const double pfa = vm["max-pfa"].as<double>();
   if (!(pfa > 0. && pfa < 1.)) throw Usage_error("detect: --max-pfa must lie in (0, 1)");
 
@@ -229,12 +234,9 @@ int cmd_detect(const std::vector<std::string>& args)
   Progress progress(vm.count("quiet") > 0, original.number_of_vertices());
   const auto detector =
       progress.step("rebuilding the original's pyramid", [&] { return cgal_wm::Watermark_detector<Kernel>(original, record); });
-  if (suspect.number_of_vertices() != original.number_of_vertices())
-    throw cgal_wm::Mismatch_error("cgal_wm: the suspect has " + std::to_string(suspect.number_of_vertices()) +
-                                  " vertices, the original " + std::to_string(original.number_of_vertices()) +
-                                  "; this version detects only copies in the original's connectivity "
-                                  "(registration and resampling are not available yet)");
-  const auto d = progress.step("detecting", [&] { return detector.detect(suspect, vm["key"].as<std::string>(), pfa); });
+  const auto d = progress.step("detecting", [&] {
+    return detector.detect_copy(original, suspect, vm["key"].as<std::string>(), pfa, copy_options);
+  });
 
   if (vm.count("json")) {
     json j;
@@ -247,12 +249,36 @@ int cmd_detect(const std::vector<std::string>& args)
     j["detected"] = d.detected;
     j["message"] = d.message_valid ? json(d.message) : json(nullptr);
     j["message_readable"] = d.has_message ? json(d.message_valid) : json(nullptr);
+    j["registered"] = d.registered;
+    if (d.registered) {
+      json t;
+      t["scale"] = d.transform.scale;
+      t["rotation"] = json::array();
+      for (int r = 0; r < 3; ++r)
+        t["rotation"].push_back({d.transform.rotation(r, 0), d.transform.rotation(r, 1), d.transform.rotation(r, 2)});
+      t["translation"] = {d.transform.translation.x(), d.transform.translation.y(), d.transform.translation.z()};
+      j["transform"] = t;
+      j["registration_residual"] = d.registration_residual;
+    }
+    j["resampled"] = d.resampled;
+    if (d.resampled) {
+      j["matched_vertices"] = d.matched;
+      j["projected_vertices"] = d.projected;
+      j["missing_vertices"] = d.missing;
+    }
+    j["stage_seconds"] = {{"registration", d.registration_seconds},
+                          {"resampling", d.resampling_seconds},
+                          {"extraction", d.extraction_seconds}};
     j["seconds"] = clock.seconds();
     std::cout << j.dump() << std::endl;
   } else {
     std::cout << (d.detected ? "DETECTED" : "not detected") << ": correlation " << d.correlation << " over " << d.bits
               << " bits (" << d.erased << " erased), p-value " << d.p_value << ", threshold " << d.threshold
               << " at false-positive rate " << pfa << "\n";
+    if (d.registered) std::cout << "registered: scale " << d.transform.scale << ", residual " << d.registration_residual << "\n";
+    if (d.resampled)
+      std::cout << "resampled: " << d.matched << " vertices matched, " << d.projected << " projected, " << d.missing
+                << " missing\n";
     if (d.has_message)
       std::cout << (d.message_valid ? "message: " + d.message : std::string("message: unreadable (CRC mismatch)")) << "\n";
   }

@@ -254,7 +254,7 @@ inline Watermark_record read_record(std::istream& is)
     total += m.bits;
   }
   if (total != r.bits) throw Record_error("cgal_wm: watermark record: marked vertices carry a different bit count");
-  if (r.extractor != "sign") throw Record_error("cgal_wm: watermark record: unknown extractor '" + r.extractor + "'");
+  if (r.extractor != "sign" && r.extractor != "differential") throw Record_error("cgal_wm: watermark record: unknown extractor '" + r.extractor + "'");
   if (r.level < r.pyramid_coarse_vertices || r.level >= r.vertices)
     throw Record_error("cgal_wm: watermark record: inconsistent levels");
   return r;

@@ -8,6 +8,7 @@
 /// ambiguity tried, then a trimmed ICP whose step is the closed-form least-squares similarity.
 
 #include <cgal_wm/exceptions.h>
+#include <cgal_wm/internal/indexed_mesh.h>
 #include <cgal_wm/metrics.h>
 
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
@@ -49,9 +50,13 @@ struct Similarity {
 /// \ingroup cgal_wm_registration
 /// Parameters of `register_suspect()`.
 struct Registration_options {
-  /// Fraction of the point pairs with the largest distances left out of every ICP step and of
-  /// the energy, so that cropped or added parts do not bias the fit. Default 0.1.
+  /// Fraction of the point pairs with the largest distances left out of the ICP steps and of
+  /// the energy that rank the initial alignments, so that cropped or added parts do not bias
+  /// them. Default 0.1.
   double trim = 0.1;
+  /// The same for the final refinement, where it also keeps the watermark itself from biasing
+  /// the fit (on a marked copy the farthest pairs are the marks). Default 0.5.
+  double final_trim = 0.5;
   /// ICP iterations for each of the 24 initial alignments. Default 8.
   unsigned trial_iterations = 8;
   /// ICP iterations from the best initial alignment. Default 100.
@@ -75,6 +80,20 @@ struct Registration_result {
   /// ICP iterations run from the best initial alignment.
   unsigned iterations = 0;
 };
+
+/// \ingroup cgal_wm_registration
+/// Applies `s` to every vertex of `tm`.
+template <typename TriangleMesh>
+void apply_similarity(TriangleMesh& tm, const Similarity& s)
+{
+  auto vpm = get(CGAL::vertex_point, tm);
+  using Point = typename boost::property_traits<decltype(vpm)>::value_type;
+  for (auto v : vertices(tm)) {
+    const Point p = get(vpm, v);
+    const Eigen::Vector3d x = s(Eigen::Vector3d(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())));
+    put(vpm, v, Point(x.x(), x.y(), x.z()));
+  }
+}
 
 namespace internal {
 
@@ -100,8 +119,11 @@ inline void surface_moments(const std::vector<Eigen::Vector3d>& p, const std::ve
   covariance = second / area - centroid * centroid.transpose();
 }
 
-// Closed-form least-squares similarity mapping xs onto ys (Umeyama 1991).
-inline Similarity fit_similarity(const std::vector<Eigen::Vector3d>& xs, const std::vector<Eigen::Vector3d>& ys)
+// Closed-form least-squares similarity mapping xs onto ys (Umeyama 1991), with the scale kept
+// in [min_scale, max_scale]: nearest-point pairs from the suspect alone would otherwise let the
+// fit shrink the suspect onto a point of the original.
+inline Similarity fit_similarity(const std::vector<Eigen::Vector3d>& xs, const std::vector<Eigen::Vector3d>& ys,
+                                 double min_scale = 0., double max_scale = std::numeric_limits<double>::infinity())
 {
   const double n = double(xs.size());
   Eigen::Vector3d mx = Eigen::Vector3d::Zero(), my = Eigen::Vector3d::Zero();
@@ -125,6 +147,7 @@ inline Similarity fit_similarity(const std::vector<Eigen::Vector3d>& xs, const s
   Similarity s;
   s.rotation = svd.matrixU() * D * svd.matrixV().transpose();
   s.scale = var > 0. ? (svd.singularValues().asDiagonal() * D).trace() / var : 1.;
+  s.scale = std::clamp(s.scale, min_scale, max_scale);
   s.translation = my - s.scale * (s.rotation * mx);
   return s;
 }
@@ -135,10 +158,11 @@ inline Similarity fit_similarity(const std::vector<Eigen::Vector3d>& xs, const s
 /// Registers `suspect` onto `original` with a similarity (rotation, translation, uniform
 /// scale), with no user input.
 ///
-/// Initial alignment: the surface centroids, the ratio of the surfaces' RMS radii, and the
-/// principal axes of the surface covariances; the 24 rotations that map the suspect's axes
-/// onto the original's (every sign and order) are each refined by a few ICP steps, and the one
-/// with the lowest trimmed energy is refined to convergence. An ICP step pairs every used
+/// Initial alignment: the identity (for a suspect already in place), then the surface
+/// centroids, the ratio of the surfaces' RMS radii, and the principal axes of the surface
+/// covariances, with the 24 rotations that map the suspect's axes onto the original's (every
+/// sign and order); each candidate is refined by a few ICP steps on a subset of points, and the
+/// one with the lowest trimmed energy is refined to convergence on all of them. An ICP step pairs every used
 /// suspect vertex with its nearest point on the original (AABB tree), drops the `trim`
 /// fraction of pairs with the largest distances, and fits the least-squares similarity in
 /// closed form. The energy is the mean squared distance of the kept pairs.
@@ -175,6 +199,9 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
   internal::surface_moments(ps, fs, cs, Cs, as);
   const double diag = bounding_box_diagonal(original);
 
+  // scale estimate from the RMS radii of the surfaces; ICP may move it by a factor 2 at most
+  const double s0 = std::sqrt(Co.trace() / std::max(Cs.trace(), std::numeric_limits<double>::min()));
+
   Tree tree(faces(original).first, faces(original).second, original);
   tree.accelerate_distance_queries();
 
@@ -188,6 +215,7 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
 
   std::vector<Eigen::Vector3d> xs, ys;
   std::vector<std::pair<double, std::size_t>> order;
+  double trim = o.trim;
   auto pair_up = [&](const Similarity& T, std::vector<Eigen::Vector3d>& kx, std::vector<Eigen::Vector3d>& ky) {
     xs.resize(used.size());
     ys.resize(used.size());
@@ -198,7 +226,7 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
       ys[i] = Eigen::Vector3d(CGAL::to_double(c.x()), CGAL::to_double(c.y()), CGAL::to_double(c.z()));
       order[i] = {(xs[i] - ys[i]).squaredNorm(), i};
     }
-    const std::size_t keep = std::max<std::size_t>(3, std::size_t(double(used.size()) * (1. - o.trim)));
+    const std::size_t keep = std::max<std::size_t>(3, std::size_t(double(used.size()) * (1. - trim)));
     std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(std::min(keep, order.size()) - 1), order.end());
     kx.clear();
     ky.clear();
@@ -214,7 +242,7 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
     std::vector<Eigen::Vector3d> kx, ky;
     energy = pair_up(T, kx, ky);
     for (ran = 0; ran < iterations; ++ran) {
-      const Similarity next = internal::fit_similarity(kx, ky);
+      const Similarity next = internal::fit_similarity(kx, ky, 0.5 * s0, 2. * s0);
       const double e = pair_up(next, kx, ky);
       const bool done = e >= energy * (1. - o.tolerance);
       if (e <= energy) {
@@ -227,10 +255,20 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
   };
 
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eo(Co), es(Cs);
-  const double s0 = std::sqrt(Co.trace() / std::max(Cs.trace(), std::numeric_limits<double>::min()));
   Similarity best;
   double best_e = std::numeric_limits<double>::infinity();
   used = trial_used;
+  {
+    // the identity first: a suspect that is already in place stays there
+    double e;
+    unsigned ran;
+    Similarity I;
+    I.scale = std::clamp(1., 0.5 * s0, 2. * s0);
+    I.translation = (1. - I.scale) * cs; // scale about the suspect centroid, no other motion
+    const Similarity T = icp(I, o.trial_iterations, e, ran);
+    best_e = e;
+    best = T;
+  }
   const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
   for (const auto& perm : perms)
     for (int signs = 0; signs < 8; ++signs) {
@@ -253,7 +291,11 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
   Registration_result r;
   double e;
   used = all_used;
+  unsigned first = 0;
+  best = icp(best, o.iterations, e, first); // converge with the ranking trim first,
+  trim = o.final_trim;                       // then refine without the farthest half
   r.transform = icp(best, o.iterations, e, r.iterations);
+  r.iterations += first;
   r.residual = std::sqrt(e) / diag;
   return r;
 }

@@ -24,6 +24,8 @@
 #include <cgal_wm/pyramid.h>
 #include <cgal_wm/random.h>
 #include <cgal_wm/record.h>
+#include <cgal_wm/registration.h>
+#include <cgal_wm/resampling.h>
 #include <cgal_wm/statistics.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -32,6 +34,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -123,6 +126,32 @@ struct Detection_result {
   std::string message;
   /// The extracted bits (+1, -1, 0 for erased), in record order.
   std::vector<int> extracted;
+
+  /// \name Filled by `Watermark_detector::detect_copy()`
+  /// @{
+  bool registered = false;            ///< the suspect was registered onto the original
+  Similarity transform;               ///< suspect -> original frame (identity if not registered)
+  double registration_residual = 0.;  ///< RMS of the kept ICP pairs / diagonal
+  bool resampled = false;             ///< the suspect was resampled onto the original's connectivity
+  std::size_t matched = 0, projected = 0, missing = 0; ///< resampling counts (vertices)
+  double registration_seconds = 0., resampling_seconds = 0., extraction_seconds = 0.;
+  /// @}
+};
+
+/// \ingroup cgal_wm_watermark
+/// What `Watermark_detector::detect_copy()` may do to bring a suspect into the original's
+/// frame and connectivity.
+struct Copy_detection_options {
+  /// Register the suspect onto the original (similarity) unless it is already in the
+  /// original's frame: same connectivity and an RMS vertex distance to the original below
+  /// `in_frame_distance` of the diagonal. Default true.
+  bool registration = true;
+  /// See `registration`. Default 0.01.
+  double in_frame_distance = 0.01;
+  /// Resample a suspect whose connectivity differs from the original's. Default true.
+  bool resampling = true;
+  Registration_options registration_options;
+  Resampling_options resampling_options;
 };
 
 namespace internal {
@@ -373,22 +402,42 @@ private:
     return best;
   }
 
+  // Extraction (docs/algorithm.md §5). `rings`, when given, holds for each marked vertex (in
+  // record order) its 1-ring on the watermark level: the differential extractor then takes the
+  // sign of the marked vertex's coarse offset minus the mean offset of its neighbours (never
+  // marked themselves), which cancels any deformation that is smooth at the coarse scale.
   static std::vector<int> extract_impl(const Mesh_pyramid<Kernel>& pyr, const std::vector<Point_3>& reference,
                                        const std::vector<Point_3>& suspect, const Watermark_record& r,
-                                       const std::vector<char>* missing)
+                                       const std::vector<char>* missing,
+                                       const std::vector<std::vector<Index>>* rings = nullptr)
   {
     const auto coarse = pyr.replay(suspect, r.level);
+    auto offset = [&](Index v, unsigned c) {
+      return CGAL::to_double(coarse[v][c]) - CGAL::to_double(reference[v][c]);
+    };
     std::vector<int> out;
     out.reserve(r.bits);
-    for (const auto& m : r.marked)
+    for (std::size_t j = 0; j < r.marked.size(); ++j) {
+      const auto& m = r.marked[j];
       for (unsigned c = 0; c < m.bits; ++c) {
         if (missing && (*missing)[m.vertex]) {
           out.push_back(0);
           continue;
         }
-        const double d = CGAL::to_double(coarse[m.vertex][c]) - CGAL::to_double(reference[m.vertex][c]);
+        double d = offset(m.vertex, c);
+        if (rings && !(*rings)[j].empty()) {
+          double mean = 0.;
+          std::size_t k = 0;
+          for (Index u : (*rings)[j])
+            if (!(missing && (*missing)[u])) {
+              mean += offset(u, c);
+              ++k;
+            }
+          if (k) d -= mean / double(k);
+        }
         out.push_back(d > 0. ? 1 : (d < 0. ? -1 : 0));
       }
+    }
     return out;
   }
 
@@ -681,7 +730,9 @@ public:
                            "available yet)");
     Detection_result d;
     d.max_false_positive_rate = max_false_positive_rate;
-    d.extracted = Watermark_embedder<Kernel>::extract_impl(*pyramid_, reference_, suspect, record_, missing);
+    const bool differential = (extractor_override_.empty() ? record_.extractor : extractor_override_) == "differential";
+    d.extracted = Watermark_embedder<Kernel>::extract_impl(*pyramid_, reference_, suspect, record_, missing,
+                                                           differential ? &rings() : nullptr);
     // The reference bits come from the key (and, for a message, the text kept in the record);
     // the message is read from the extracted bits independently, so an unreadable message
     // does not prevent a decision on the correlation.
@@ -722,7 +773,107 @@ public:
     return detect(pos, key, max_false_positive_rate);
   }
 
+  /// Tests any copy: `suspect` is registered onto `original` (which must be the mesh this
+  /// detector was built from) and, when it does not have the original's connectivity (other
+  /// vertex count, order or faces), resampled onto it; vertices the suspect lacks count as
+  /// erasures. The result reports the transform, the residual and the time per stage.
+  /// \throws Mismatch_error if the connectivity differs and resampling is switched off.
+  template <typename TriangleMesh>
+  Detection_result detect_copy(const TriangleMesh& original, const TriangleMesh& suspect, const std::string& key,
+                               double max_false_positive_rate = 1e-6,
+                               const Copy_detection_options& o = Copy_detection_options()) const
+  {
+    using Clock = std::chrono::steady_clock;
+    auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+    bool same = true;
+    try {
+      check_same_connectivity(*pyramid_, suspect);
+    } catch (const Mismatch_error&) {
+      same = false;
+    }
+    if (!same && !o.resampling)
+      throw Mismatch_error("cgal_wm: the suspect does not have the original's connectivity and resampling is off");
+    Detection_result d;
+    TriangleMesh work = suspect;
+    auto t0 = Clock::now();
+    bool in_frame = false;
+    if (same) {
+      const auto sp = get_positions(work);
+      const auto& op = pyramid_->original_positions();
+      double sum = 0.;
+      for (std::size_t i = 0; i < op.size(); ++i) sum += CGAL::to_double(CGAL::squared_distance(sp[i], op[i]));
+      in_frame = std::sqrt(sum / double(op.size())) < o.in_frame_distance * record_.diagonal;
+    }
+    if (o.registration && !in_frame) {
+      const auto reg = register_suspect(original, work, o.registration_options);
+      apply_similarity(work, reg.transform);
+      d.registered = true;
+      d.transform = reg.transform;
+      d.registration_residual = reg.residual;
+    }
+    d.registration_seconds = since(t0);
+    t0 = Clock::now();
+    std::vector<Point_3> pos;
+    std::vector<char> missing;
+    if (same) {
+      for (const auto& p : get_positions(work)) pos.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+    } else {
+      const auto rs = resample_onto_original(original, work, o.resampling_options);
+      for (const auto& p : rs.positions) pos.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+      missing = rs.missing;
+      d.matched = rs.matched;
+      d.projected = rs.projected;
+      d.missing = rs.missing_count;
+      d.resampled = true;
+    }
+    d.resampling_seconds = since(t0);
+    t0 = Clock::now();
+    Detection_result r = detect(pos, key, max_false_positive_rate, missing.empty() ? nullptr : &missing);
+    r.extraction_seconds = since(t0);
+    r.registered = d.registered;
+    r.transform = d.transform;
+    r.registration_residual = d.registration_residual;
+    r.resampled = d.resampled;
+    r.matched = d.matched;
+    r.projected = d.projected;
+    r.missing = d.missing;
+    r.registration_seconds = d.registration_seconds;
+    r.resampling_seconds = d.resampling_seconds;
+    return r;
+  }
+
+  /// Uses `extractor` ("sign" or "differential") instead of the record's; empty restores it.
+  void set_extractor(const std::string& extractor)
+  {
+    if (!extractor.empty() && extractor != "sign" && extractor != "differential")
+      throw Error("cgal_wm: unknown extractor '" + extractor + "' (sign or differential)");
+    extractor_override_ = extractor;
+  }
+
 private:
+  // 1-rings of the marked vertices on the watermark level, built on first use.
+  const std::vector<std::vector<internal::Index>>& rings() const
+  {
+    if (rings_.empty() && !record_.marked.empty()) {
+      Pyramid_analysis<Kernel> a;
+      a.level = record_.level;
+      a.positions = reference_;
+      CGAL::Surface_mesh<Point_3> m;
+      const auto ids = extract_level_mesh(*pyramid_, a, m);
+      std::vector<std::ptrdiff_t> at(pyramid_->fine_vertex_count(), -1);
+      for (std::size_t i = 0; i < ids.size(); ++i) at[ids[i]] = std::ptrdiff_t(i);
+      rings_.resize(record_.marked.size());
+      for (std::size_t j = 0; j < record_.marked.size(); ++j) {
+        const auto v = typename CGAL::Surface_mesh<Point_3>::Vertex_index(
+            static_cast<typename CGAL::Surface_mesh<Point_3>::size_type>(at[record_.marked[j].vertex]));
+        for (auto u : CGAL::vertices_around_target(v, m)) rings_[j].push_back(ids[u.idx()]);
+      }
+    }
+    return rings_;
+  }
+
+  std::string extractor_override_;
+  mutable std::vector<std::vector<internal::Index>> rings_;
   Watermark_record record_;
   std::shared_ptr<const Mesh_pyramid<Kernel>> pyramid_;
   std::vector<Point_3> reference_;

@@ -62,9 +62,12 @@ s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key k1 --
 check "bad --max-pfa is an error" test "$s" -ge 2
 # a suspect with another connectivity (a different model) is reported, not crashed on
 printf 'OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n' >"$work/tet.off"
-s=$(status_of "$tool" detect "$work/original.off" "$work/tet.off" --key k1 --record "$work/marked.off.wmrec")
-check "other connectivity is an error" test "$s" -ge 2
+s=$(status_of "$tool" detect "$work/original.off" "$work/tet.off" --key k1 --record "$work/marked.off.wmrec" --no-resampling)
+check "other connectivity without resampling is an error" test "$s" -ge 2
 check "other connectivity says why" grep -q "connectivity" "$work/err"
+s=$(status_of "$tool" detect "$work/original.off" "$work/tet.off" --key k1 --record "$work/marked.off.wmrec" --json)
+check "another model is registered, resampled and not detected" test "$s" -eq 1
+check "detect --json reports resampling" grep -q '"resampled":true' "$work/out"
 
 # help for every verb, info and attack
 for v in embed detect info attack; do

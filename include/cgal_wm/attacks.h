@@ -7,6 +7,7 @@
 /// seed, so that robustness figures can be reproduced. Single-resolution filtering is
 /// `relax_mesh()` (relaxation.h) and multiresolution filtering `scale_details()` (pyramid.h).
 
+#include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/indexed_mesh.h>
 #include <cgal_wm/random.h>
 #include <cgal_wm/registration.h>
@@ -108,6 +109,7 @@ inline Similarity random_similarity(std::uint64_t seed, double translation = 1.,
 /// Removes the part of `tm` beyond a plane perpendicular to axis `axis` (0, 1, 2 for x, y, z)
 /// that cuts `fraction` of the bounding box's extent away from its `from_max` (or minimum)
 /// side; the cut surface is left open. (The paper's cropping removes a quarter.)
+/// \throws Error when CGAL's clipping fails (it does on camel.off).
 template <typename TriangleMesh>
 void crop(TriangleMesh& tm, int axis, double fraction, bool from_max)
 {
@@ -120,7 +122,12 @@ void crop(TriangleMesh& tm, int axis, double fraction, bool from_max)
   double n[3] = {0., 0., 0.};
   n[axis] = from_max ? 1. : -1.; // clip() keeps the negative side
   const typename K::Plane_3 plane(n[0], n[1], n[2], from_max ? -cut : cut);
-  CGAL::Polygon_mesh_processing::clip(tm, plane, CGAL::parameters::clip_volume(false));
+  try {
+    CGAL::Polygon_mesh_processing::clip(tm, plane, CGAL::parameters::clip_volume(false));
+  } catch (const std::exception& e) {
+    // CGAL's clipping can fail on self-intersecting or very thin input (camel's legs)
+    throw Error(std::string("cgal_wm: cropping failed inside CGAL's clip(): ") + e.what());
+  }
 }
 
 /// \ingroup cgal_wm_attacks

@@ -20,6 +20,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_util.h"
+
 #include <algorithm>
 #include <chrono>
 #include <iostream>
@@ -32,19 +34,10 @@ using Mesh = CGAL::Surface_mesh<K::Point_3>;
 
 namespace {
 
+using bench::median;
+using bench::seconds_since;
+
 const char* const usage_line = "usage: bench_fingerprint MESH [--loop K] [--copies C] [--open-loop]\n";
-
-double seconds_since(std::chrono::steady_clock::time_point t0)
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-double median(std::vector<double> v)
-{
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // A non-negative integer of at most 9 digits, or nothing (std::stoul accepts "-3").
 bool parse_count(const std::string& s, std::size_t& out)

@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_util.h"
+
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -33,17 +35,8 @@ namespace SMS = CGAL::Surface_mesh_simplification;
 
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point t0)
-{
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-double median(std::vector<double> v)
-{
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using bench::median;
+using bench::seconds_since;
 
 double peak_memory_mb()
 {

@@ -3,6 +3,7 @@
 
 #include "test_util.h"
 
+#include <cgal_wm/attacks.h>
 #include <cgal_wm/random.h>
 #include <cgal_wm/registration.h>
 
@@ -13,23 +14,6 @@ using test::Mesh;
 using test::Point;
 
 namespace {
-
-// A random similarity: rotation from a uniform random unit quaternion, scale log-uniform in
-// [0.1, 10], translation up to ten diagonals.
-cgal_wm::Similarity random_similarity(cgal_wm::Keyed_generator& g, double diagonal)
-{
-  Eigen::Quaterniond q;
-  do {
-    q = Eigen::Quaterniond(2. * g.uniform01() - 1., 2. * g.uniform01() - 1., 2. * g.uniform01() - 1.,
-                           2. * g.uniform01() - 1.);
-  } while (q.norm() > 1. || q.norm() < 0.1);
-  q.normalize();
-  cgal_wm::Similarity s;
-  s.rotation = q.toRotationMatrix();
-  s.scale = std::pow(10., 2. * g.uniform01() - 1.);
-  s.translation = Eigen::Vector3d(g.uniform01() - 0.5, g.uniform01() - 0.5, g.uniform01() - 0.5) * 20. * diagonal;
-  return s;
-}
 
 Mesh transformed(const Mesh& m, const cgal_wm::Similarity& s)
 {
@@ -51,7 +35,7 @@ TEST_CASE("an exact copy under a random similarity is recovered to 1e-6", "[regi
     const Mesh m = test::load(name);
     const double diag = test::diagonal(m);
     for (int trial = 0; trial < 3; ++trial) {
-      const auto s = random_similarity(g, diag);
+      const auto s = cgal_wm::random_similarity(g.next(), 20. * diag);
       const Mesh suspect = transformed(m, s);
       const auto r = cgal_wm::register_suspect(m, suspect);
       double worst = 0.;
@@ -82,7 +66,7 @@ TEST_CASE("registration of a copy with a quarter cropped away stays accurate", "
     const double cut = b.xmin() + 0.75 * (b.xmax() - b.xmin());
     CGAL::Polygon_mesh_processing::clip(cropped, K::Plane_3(1., 0., 0., -cut), CGAL::parameters::clip_volume(false));
     REQUIRE(cropped.number_of_faces() > 0);
-    const auto s = random_similarity(g, diag);
+    const auto s = cgal_wm::random_similarity(g.next(), 20. * diag);
     const Mesh suspect = transformed(cropped, s);
     const auto r = cgal_wm::register_suspect(m, suspect);
     // every suspect vertex lies on the original again

@@ -1,0 +1,27 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+// Timing helpers shared by the benchmark programs.
+#ifndef CGAL_WM_BENCH_UTIL_H
+#define CGAL_WM_BENCH_UTIL_H
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+namespace bench {
+
+inline double seconds_since(std::chrono::steady_clock::time_point t0)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Median of the runs: this machine is shared and noisy, single timings are not reported.
+inline double median(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0. : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
+
+} // namespace bench
+
+#endif

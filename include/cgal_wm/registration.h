@@ -10,6 +10,7 @@
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/indexed_mesh.h>
 #include <cgal_wm/metrics.h>
+#include <cgal_wm/random.h>
 
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
@@ -57,7 +58,7 @@ struct Registration_options {
   /// The same for the final refinement, where it also keeps the watermark itself from biasing
   /// the fit (on a marked copy the farthest pairs are the marks). Default 0.5.
   double final_trim = 0.5;
-  /// ICP iterations for each of the 24 initial alignments. Default 8.
+  /// ICP iterations for each initial alignment that survives the screening. Default 8.
   unsigned trial_iterations = 8;
   /// ICP iterations from the best initial alignment. Default 100.
   unsigned iterations = 100;
@@ -65,8 +66,20 @@ struct Registration_options {
   double tolerance = 1e-12;
   /// At most this many suspect vertices are used (an evenly strided subset). Default 20000.
   std::size_t max_points = 20000;
-  /// At most this many of them are used to rank the 24 initial alignments. Default 1500.
+  /// At most this many of them are used to rank the initial alignments that survive the
+  /// screening. Default 1500.
   std::size_t trial_points = 1500;
+  /// Rotations drawn at random (from a fixed seed, so registration is deterministic) besides
+  /// the 24 principal-axis alignments: when a quarter of the model is cropped, its principal
+  /// axes no longer match the original's, and only a search over all rotations finds the
+  /// pose. Default 512 (about one rotation per 20 degrees).
+  std::size_t random_rotations = 512;
+  /// Every initial alignment is first screened by `screening_iterations` ICP steps on
+  /// `screening_points` points; the `candidates` best ones go on to the trial stage.
+  /// Defaults 6, 100 and 8.
+  unsigned screening_iterations = 6;
+  std::size_t screening_points = 100;
+  std::size_t candidates = 8;
 };
 
 /// \ingroup cgal_wm_registration
@@ -158,14 +171,18 @@ inline Similarity fit_similarity(const std::vector<Eigen::Vector3d>& xs, const s
 /// Registers `suspect` onto `original` with a similarity (rotation, translation, uniform
 /// scale), with no user input.
 ///
-/// Initial alignment: the identity (for a suspect already in place), then the surface
-/// centroids, the ratio of the surfaces' RMS radii, and the principal axes of the surface
-/// covariances, with the 24 rotations that map the suspect's axes onto the original's (every
-/// sign and order); each candidate is refined by a few ICP steps on a subset of points, and the
-/// one with the lowest trimmed energy is refined to convergence on all of them. An ICP step pairs every used
+/// Initial alignment: the identity (for a suspect already in place), then, about the surface
+/// centroids and with the ratio of the surfaces' RMS radii as scale, the 24 rotations that map
+/// the suspect's principal axes onto the original's (every sign and order) and
+/// `random_rotations` more drawn from a fixed seed, for suspects whose axes moved with a crop.
+/// Each is screened by a few ICP steps on a small subset of points; the identity and the
+/// `candidates` best go on to `trial_iterations` steps on more points, and the lowest trimmed
+/// energy wins and is refined to convergence on all of them. An ICP step pairs every used
 /// suspect vertex with its nearest point on the original (AABB tree), drops the `trim`
 /// fraction of pairs with the largest distances, and fits the least-squares similarity in
-/// closed form. The energy is the mean squared distance of the kept pairs.
+/// closed form; the refinement replaces that fit by a linearised point-to-plane step (with a
+/// 1% point-to-point term), which does not crawl where the surfaces slide along each other.
+/// The energy is the mean squared distance of the kept pairs.
 ///
 /// \tparam TriangleMesh a model of `FaceListGraph` with an internal point map (both meshes)
 /// \throws Invalid_mesh_error for empty or zero-area meshes
@@ -189,6 +206,7 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
   };
   std::vector<Eigen::Vector3d> po, ps;
   std::vector<std::array<std::size_t, 3>> fo, fs;
+  const auto vim_original = internal::make_vertex_indices(original);
   read(original, po, fo);
   read(suspect, ps, fs);
   if (po.empty() || ps.empty()) throw Invalid_mesh_error("cgal_wm: cannot register an empty mesh");
@@ -213,62 +231,127 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
   subsample(o.max_points, all_used);
   subsample(std::min(o.trial_points, o.max_points), trial_used);
 
-  std::vector<Eigen::Vector3d> xs, ys;
+  std::vector<Eigen::Vector3d> xs, ys, ns;
   std::vector<std::pair<double, std::size_t>> order;
   double trim = o.trim;
-  auto pair_up = [&](const Similarity& T, std::vector<Eigen::Vector3d>& kx, std::vector<Eigen::Vector3d>& ky) {
+  bool with_normals = false;
+  // Pairs every used point (under T) with its nearest point on the original, keeps all but
+  // the `trim` farthest; kx are the suspect points, ky their partners, kn the original's
+  // normals there (when `with_normals`). Returns the mean squared distance of the kept pairs.
+  auto pair_up = [&](const Similarity& T, std::vector<Eigen::Vector3d>& kx, std::vector<Eigen::Vector3d>& ky,
+                     std::vector<Eigen::Vector3d>& kn) {
     xs.resize(used.size());
     ys.resize(used.size());
+    ns.resize(with_normals ? used.size() : 0);
     order.resize(used.size());
     for (std::size_t i = 0; i < used.size(); ++i) {
       xs[i] = T(used[i]);
-      const auto c = tree.closest_point(Point(xs[i].x(), xs[i].y(), xs[i].z()));
-      ys[i] = Eigen::Vector3d(CGAL::to_double(c.x()), CGAL::to_double(c.y()), CGAL::to_double(c.z()));
+      const Point q(xs[i].x(), xs[i].y(), xs[i].z());
+      if (with_normals) {
+        const auto hit = tree.closest_point_and_primitive(q);
+        ys[i] = Eigen::Vector3d(CGAL::to_double(hit.first.x()), CGAL::to_double(hit.first.y()),
+                                CGAL::to_double(hit.first.z()));
+        const auto h = halfedge(hit.second, original);
+        const auto& a = po[get(vim_original, source(h, original))];
+        const auto& b = po[get(vim_original, target(h, original))];
+        const auto& c = po[get(vim_original, target(next(h, original), original))];
+        const Eigen::Vector3d n = (b - a).cross(c - a);
+        ns[i] = n.norm() > 0. ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
+      } else {
+        const auto c = tree.closest_point(q);
+        ys[i] = Eigen::Vector3d(CGAL::to_double(c.x()), CGAL::to_double(c.y()), CGAL::to_double(c.z()));
+      }
       order[i] = {(xs[i] - ys[i]).squaredNorm(), i};
     }
     const std::size_t keep = std::max<std::size_t>(3, std::size_t(double(used.size()) * (1. - trim)));
     std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(std::min(keep, order.size()) - 1), order.end());
     kx.clear();
     ky.clear();
+    kn.clear();
     double e = 0.;
     for (std::size_t k = 0; k < std::min(keep, order.size()); ++k) {
       kx.push_back(used[order[k].second]);
       ky.push_back(ys[order[k].second]);
+      if (with_normals) kn.push_back(ns[order[k].second]);
       e += order[k].first;
     }
     return e / double(kx.size());
   };
+  // One ICP step: the closed-form point-to-point similarity, or (with normals) a linearised
+  // point-to-plane step, which converges in far fewer steps where surfaces slide along each
+  // other; a 1% point-to-point term keeps it well posed on flat parts.
+  auto step = [&](const Similarity& T, const std::vector<Eigen::Vector3d>& kx, const std::vector<Eigen::Vector3d>& ky,
+                  const std::vector<Eigen::Vector3d>& kn) {
+    if (!with_normals) return internal::fit_similarity(kx, ky, 0.5 * s0, 2. * s0);
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& x : kx) c += T(x);
+    c /= double(kx.size());
+    Eigen::Matrix<double, 7, 7> A = Eigen::Matrix<double, 7, 7>::Zero();
+    Eigen::Matrix<double, 7, 1> rhs = Eigen::Matrix<double, 7, 1>::Zero();
+    const double point_weight = 0.01;
+    for (std::size_t i = 0; i < kx.size(); ++i) {
+      const Eigen::Vector3d x = T(kx[i]), u = x - c, d = x - ky[i];
+      // unknowns (omega, sigma, tau): x -> c + (1 + sigma) R(omega) (x - c) + tau, linearised
+      Eigen::Matrix<double, 3, 7> J;
+      J.block<3, 3>(0, 0) << 0., u.z(), -u.y(), -u.z(), 0., u.x(), u.y(), -u.x(), 0.; // omega x u
+      J.col(3) = u;
+      J.block<3, 3>(0, 4) = Eigen::Matrix3d::Identity();
+      const Eigen::Matrix<double, 1, 7> a = kn[i].transpose() * J;
+      A += a.transpose() * a + point_weight * J.transpose() * J;
+      rhs -= a.transpose() * kn[i].dot(d) + point_weight * J.transpose() * d;
+    }
+    const Eigen::Matrix<double, 7, 1> z = A.ldlt().solve(rhs);
+    if (!z.allFinite()) return T;
+    const Eigen::Vector3d omega = z.head<3>();
+    const Eigen::Matrix3d R =
+        omega.norm() > 0. ? Eigen::AngleAxisd(omega.norm(), omega / omega.norm()).toRotationMatrix()
+                          : Eigen::Matrix3d::Identity();
+    const double f = 1. + z[3];
+    Similarity n;
+    n.rotation = R * T.rotation;
+    n.scale = std::clamp(f * T.scale, 0.5 * s0, 2. * s0);
+    const double fs = n.scale / T.scale;
+    n.translation = c + fs * (R * (T.translation - c)) + z.tail<3>();
+    return n;
+  };
   auto icp = [&](Similarity T, unsigned iterations, double& energy, unsigned& ran) {
-    std::vector<Eigen::Vector3d> kx, ky;
-    energy = pair_up(T, kx, ky);
+    std::vector<Eigen::Vector3d> kx, ky, kn;
+    energy = pair_up(T, kx, ky, kn);
     for (ran = 0; ran < iterations; ++ran) {
-      const Similarity next = internal::fit_similarity(kx, ky, 0.5 * s0, 2. * s0);
-      const double e = pair_up(next, kx, ky);
+      const Similarity next = step(T, kx, ky, kn);
+      std::vector<Eigen::Vector3d> nx, ny, nn;
+      const double e = pair_up(next, nx, ny, nn);
       const bool done = e >= energy * (1. - o.tolerance);
       if (e <= energy) {
         T = next;
         energy = e;
+        kx.swap(nx);
+        ky.swap(ny);
+        kn.swap(nn);
       }
       if (done) break;
     }
     return T;
   };
 
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eo(Co), es(Cs);
-  Similarity best;
-  double best_e = std::numeric_limits<double>::infinity();
-  used = trial_used;
+  // Initial alignments: the identity (a suspect that is already in place stays there), the 24
+  // rotations that map the suspect's principal axes onto the original's, and random rotations
+  // about the centroids; all are screened cheaply, the best few refined further.
+  std::vector<Similarity> starts;
   {
-    // the identity first: a suspect that is already in place stays there
-    double e;
-    unsigned ran;
     Similarity I;
     I.scale = std::clamp(1., 0.5 * s0, 2. * s0);
     I.translation = (1. - I.scale) * cs; // scale about the suspect centroid, no other motion
-    const Similarity T = icp(I, o.trial_iterations, e, ran);
-    best_e = e;
-    best = T;
+    starts.push_back(I);
   }
+  auto about_centroids = [&](const Eigen::Matrix3d& R) {
+    Similarity T;
+    T.rotation = R;
+    T.scale = s0;
+    T.translation = co - s0 * (R * cs);
+    return T;
+  };
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eo(Co), es(Cs);
   const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
   for (const auto& perm : perms)
     for (int signs = 0; signs < 8; ++signs) {
@@ -276,22 +359,50 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
       for (int r = 0; r < 3; ++r) P(r, perm[r]) = (signs >> r & 1) ? -1. : 1.;
       const Eigen::Matrix3d R = eo.eigenvectors() * P * es.eigenvectors().transpose();
       if (R.determinant() < 0.) continue; // rotations only: 24 of the 48
-      Similarity T;
-      T.rotation = R;
-      T.scale = s0;
-      T.translation = co - s0 * (R * cs);
+      starts.push_back(about_centroids(R));
+    }
+  Keyed_generator g("cgal_wm registration", "rotations");
+  for (std::size_t k = 0; k < o.random_rotations; ++k) {
+    Eigen::Quaterniond q;
+    do {
+      q = Eigen::Quaterniond(2. * g.uniform01() - 1., 2. * g.uniform01() - 1., 2. * g.uniform01() - 1.,
+                             2. * g.uniform01() - 1.);
+    } while (q.norm() > 1. || q.norm() < 0.1);
+    starts.push_back(about_centroids(q.normalized().toRotationMatrix()));
+  }
+  std::vector<std::pair<double, std::size_t>> screened;
+  if (starts.size() > o.candidates) {
+    used.clear();
+    subsample(std::min(o.screening_points, o.trial_points), used);
+    for (std::size_t k = 0; k < starts.size(); ++k) {
       double e;
       unsigned ran;
-      T = icp(T, o.trial_iterations, e, ran);
-      if (e < best_e) {
-        best_e = e;
-        best = T;
-      }
+      starts[k] = icp(starts[k], o.screening_iterations, e, ran);
+      screened.emplace_back(e, k);
     }
+    // the identity always goes on (a copy in place must not lose to a lucky screening)
+    std::sort(screened.begin() + 1, screened.end());
+    screened.resize(std::max<std::size_t>(1, o.candidates));
+  } else {
+    for (std::size_t k = 0; k < starts.size(); ++k) screened.emplace_back(0., k);
+  }
+  Similarity best;
+  double best_e = std::numeric_limits<double>::infinity();
+  used = trial_used;
+  for (const auto& [ignored, k] : screened) {
+    double e;
+    unsigned ran;
+    const Similarity T = icp(starts[k], o.trial_iterations, e, ran);
+    if (e < best_e) {
+      best_e = e;
+      best = T;
+    }
+  }
   Registration_result r;
   double e;
   used = all_used;
   unsigned first = 0;
+  with_normals = true;                       // point-to-plane steps from here on:
   best = icp(best, o.iterations, e, first); // converge with the ranking trim first,
   trim = o.final_trim;                       // then refine without the farthest half
   r.transform = icp(best, o.iterations, e, r.iterations);

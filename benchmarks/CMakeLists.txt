@@ -15,3 +15,11 @@ cgal_wm_enable_warnings(bench_robustness)
 add_executable(bench_fingerprint bench_fingerprint.cpp)
 target_link_libraries(bench_fingerprint PRIVATE cgal_wm::cgal_wm nlohmann_json::nlohmann_json)
 cgal_wm_enable_warnings(bench_fingerprint)
+
+add_executable(bench_extractors bench_extractors.cpp)
+target_link_libraries(bench_extractors PRIVATE cgal_wm::cgal_wm nlohmann_json::nlohmann_json)
+cgal_wm_enable_warnings(bench_extractors)
+
+add_executable(bench_detection bench_detection.cpp)
+target_link_libraries(bench_detection PRIVATE cgal_wm::cgal_wm nlohmann_json::nlohmann_json)
+cgal_wm_enable_warnings(bench_detection)

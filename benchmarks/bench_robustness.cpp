@@ -9,6 +9,8 @@
 // default 5) and, once, with 15 relaxation steps (deterministic), and tested with the right
 // key in the original's connectivity. Prints one JSON object.
 
+#include "bench_util.h"
+
 #include <cgal_wm/attacks.h>
 #include <cgal_wm/io.h>
 #include <cgal_wm/relaxation.h>
@@ -36,15 +38,6 @@ namespace {
 constexpr double noise_amplitude = 0.0045;
 constexpr unsigned relaxation_steps = 15;
 const char* const usage_line = "usage: bench_robustness MESH [--bits N] [--trials T] [--key K]\n";
-
-// A positive integer, or nothing: std::stoul alone would accept "-3" and "12abc".
-bool parse_positive(const std::string& s, std::size_t& out)
-{
-  if (s.empty() || s.size() > 9 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))
-    return false;
-  out = std::stoul(s);
-  return out > 0;
-}
 
 // Embeds with `options`, then attacks and tests the marked copy.
 nlohmann::json run_loop(const Mesh& original, const cgal_wm::Embedding_options& options, const std::string& key,
@@ -108,7 +101,7 @@ int main(int argc, char** argv)
     }
     if ((a == "--bits" || a == "--trials") && i + 1 < argc) {
       const std::string v = argv[++i];
-      if (!parse_positive(v, a == "--bits" ? bits : trials)) {
+      if (!bench::parse_positive(v, a == "--bits" ? bits : trials)) {
         std::cerr << "bench_robustness: " << a << " needs a positive integer, got '" << v << "'\n";
         return 2;
       }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <string>
 #include <vector>
 
 namespace bench {
@@ -20,6 +21,15 @@ inline double median(std::vector<double> v)
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n == 0 ? 0. : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
+
+// A positive integer, or false: std::stoul alone would accept "-3" and "12abc".
+inline bool parse_positive(const std::string& s, std::size_t& out)
+{
+  if (s.empty() || s.size() > 9 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return false;
+  out = std::stoul(s);
+  return out > 0;
 }
 
 } // namespace bench

@@ -9,6 +9,10 @@
 
 #include <CGAL/Polygon_mesh_processing/clip.h>
 
+#include <array>
+#include <set>
+#include <tuple>
+
 using test::K;
 using test::Mesh;
 using test::Point;
@@ -82,51 +86,147 @@ TEST_CASE("registration of a copy with a quarter cropped away stays accurate", "
   }
 }
 
-#include <cgal_wm/attacks.h>
+#include <cgal_wm/resampling.h>
 #include <cgal_wm/watermark.h>
 
 TEST_CASE("attacked copies are registered, resampled and detected", "[registration][resampling]")
 {
-  for (const std::string name : {"elephant", "head"}) {
+  // The issue's musts on the four small shared meshes, with the default options: reorder and
+  // similarity keep the unattacked correlation; a quarter cropped from any side (with a
+  // similarity), the paper's simplification A (half-edge collapses down to 1/8 of the
+  // vertices) and a Lindstrom-Turk simplification to 1/2 are detected at 1e-6.
+  for (const std::string name : {"head", "elephant", "fandisk", "camel"}) {
     const Mesh m = test::load(name);
+    const double diag = test::diagonal(m);
     const cgal_wm::Watermark_embedder<K> e(m);
     const auto marked = e.embed("owner");
     Mesh copy = m;
     cgal_wm::set_positions(copy, marked.positions);
     const cgal_wm::Watermark_detector<K> det(e, marked.record);
+    REQUIRE(det.detect(copy, "owner").correlation == Approx(1.));
 
-    SECTION(name + ": vertex reorder only")
     {
       const Mesh s = cgal_wm::reorder_vertices(copy, 5);
       const auto r = det.detect_copy(m, s, "owner");
-      INFO("correlation " << r.correlation << ", matched " << r.matched << ", projected " << r.projected);
+      INFO(name << " reorder: correlation " << r.correlation << ", matched " << r.matched << ", projected "
+                << r.projected);
       CHECK(r.resampled);
+      CHECK(double(r.matched) >= 0.99 * double(num_vertices(m))); // coincident vertices may swap
       CHECK(r.correlation >= 0.99);
       CHECK(r.erased == 0);
     }
-    SECTION(name + ": similarity only")
     {
       Mesh s = copy;
-      cgal_wm::apply_similarity(s, cgal_wm::random_similarity(11, 10. * test::diagonal(m)));
+      cgal_wm::apply_similarity(s, cgal_wm::random_similarity(11, 10. * diag));
       const auto r = det.detect_copy(m, s, "owner");
-      INFO("correlation " << r.correlation << ", residual " << r.registration_residual);
+      INFO(name << " similarity: correlation " << r.correlation << ", residual " << r.registration_residual);
       CHECK(r.registered);
+      CHECK_FALSE(r.resampled);
       CHECK(r.correlation >= 0.99);
+    }
+    for (int axis = 0; axis < 3; ++axis)
+      for (const bool from_max : {false, true}) {
+        // Cropped vertices are erasures: with the copy left in the original's frame, every
+        // bit of a marked vertex reported missing is erased, and the rest decide.
+        Mesh s = copy;
+        cgal_wm::crop(s, axis, 0.25, from_max);
+        s.collect_garbage();
+        REQUIRE(CGAL::is_valid_polygon_mesh(s));
+        const auto rs = cgal_wm::resample_onto_original(m, s);
+        std::vector<Point> positions(rs.positions.begin(), rs.positions.end());
+        const auto r = det.detect(positions, "owner", 1e-6, &rs.missing);
+        std::size_t erased_by_crop = 0;
+        for (std::size_t j = 0, k = 0; j < marked.record.marked.size(); ++j)
+          for (unsigned c = 0; c < marked.record.marked[j].bits; ++c, ++k)
+            if (rs.missing[marked.record.marked[j].vertex]) {
+              CHECK(r.extracted[k] == 0);
+              ++erased_by_crop;
+            }
+        // and the same crop under a similarity, through the whole detection
+        cgal_wm::apply_similarity(s, cgal_wm::random_similarity(20 + 2 * axis + from_max, 10. * diag));
+        const auto rc = det.detect_copy(m, s, "owner");
+        INFO(name << " crop axis " << axis << (from_max ? " max" : " min") << ": correlation " << r.correlation
+                  << " (" << rc.correlation << " with a similarity) over " << r.bits << " bits, " << r.erased
+                  << " erased, " << rs.missing_count << " vertices missing");
+        CHECK(rs.missing_count > 0);
+        CHECK(erased_by_crop > 0);
+        CHECK(r.erased >= erased_by_crop);
+        CHECK(r.detected);
+        CHECK(rc.detected);
+      }
+    for (const auto& [keep, placement, label] :
+         {std::make_tuple(0.125, cgal_wm::Simplification_placement::half_edge, "half-edge 1/8"),
+          std::make_tuple(0.5, cgal_wm::Simplification_placement::lindstrom_turk, "Lindstrom-Turk 1/2")}) {
+      Mesh s = cgal_wm::reorder_vertices(copy, 9);
+      cgal_wm::simplify(s, keep, placement);
+      s.collect_garbage();
+      cgal_wm::apply_similarity(s, cgal_wm::random_similarity(31, 10. * diag));
+      const auto r = det.detect_copy(m, s, "owner");
+      INFO(name << " simplification " << label << " to " << num_vertices(s) << " vertices: correlation "
+                << r.correlation << ", p " << r.p_value << ", matched " << r.matched << ", projected " << r.projected);
+      CHECK(double(num_vertices(s)) <= 1.05 * keep * double(num_vertices(m)));
       CHECK(r.detected);
     }
-    SECTION(name + ": a quarter cropped away (in the original's frame)")
-    {
-      // Cropped vertices are erasures, not wrong bits. (Crops combined with a similarity, and
-      // simplification to 1/8, are not detected reliably yet: see the resampling notes.)
-      Mesh s = copy;
-      cgal_wm::crop(s, 0, 0.25, true);
-      const auto r = det.detect_copy(m, s, "owner");
-      INFO("correlation " << r.correlation << " over " << r.bits << " bits, " << r.erased << " erased, p " << r.p_value
-                          << ", missing vertices " << r.missing << ", projected " << r.projected);
-      CHECK(r.resampled);
-      CHECK(r.missing > 0);
-      CHECK(r.erased > 0);
-      if (name == "elephant") CHECK(r.detected);
+  }
+}
+
+TEST_CASE("attacks keep meshes valid and do what they say", "[attacks]")
+{
+  const Mesh m = test::load("camel");
+  const auto b = CGAL::Polygon_mesh_processing::bbox(m);
+  SECTION("crop removes the faces beyond the cut, also where CGAL's clip() gives up")
+  {
+    Mesh s = m;
+    cgal_wm::crop(s, 1, 0.25, false);
+    const double cut = b.ymin() + 0.25 * (b.ymax() - b.ymin());
+    CHECK(CGAL::is_valid_polygon_mesh(s));
+    CHECK(s.number_of_faces() < m.number_of_faces());
+    for (auto f : s.faces()) {
+      double c = 0.;
+      for (auto v : CGAL::vertices_around_face(s.halfedge(f), s)) c += s.point(v).y() / 3.;
+      CHECK(c >= cut);
     }
+    CHECK_THROWS_AS(cgal_wm::crop(s, 3, 0.25, false), cgal_wm::Error);
+  }
+  SECTION("half-edge simplification keeps a subset of the vertices in place")
+  {
+    Mesh s = m;
+    cgal_wm::simplify(s, 0.125);
+    s.collect_garbage();
+    CHECK(double(s.number_of_vertices()) <= 1.05 * double(m.number_of_vertices()) / 8.);
+    CHECK(CGAL::is_valid_polygon_mesh(s));
+    std::set<std::array<double, 3>> input;
+    for (auto v : m.vertices()) input.insert({{m.point(v).x(), m.point(v).y(), m.point(v).z()}});
+    std::size_t kept = 0;
+    for (auto v : s.vertices()) kept += input.count({{s.point(v).x(), s.point(v).y(), s.point(v).z()}});
+    CHECK(kept == s.number_of_vertices());
+    CHECK_THROWS_AS(cgal_wm::simplify(s, 0.), cgal_wm::Error);
+  }
+  SECTION("uniform Laplacian smoothing fixes a plane and shrinks a closed surface")
+  {
+    Mesh s = m;
+    cgal_wm::laplacian_smooth(s, 0.5, 10);
+    const auto a = CGAL::Polygon_mesh_processing::bbox(s);
+    CHECK(a.xmax() - a.xmin() < b.xmax() - b.xmin());
+    Mesh copy = m;
+    cgal_wm::laplacian_smooth(copy, 0.5, 0);
+    CHECK(test::max_distance(cgal_wm::get_positions(copy), cgal_wm::get_positions(m)) == 0.);
+    // a flat regular grid with its border held by symmetry is a fixed point: use the flat
+    // interior of a subdivided square (all neighbours average to the vertex itself)
+    Mesh grid;
+    const int n = 6;
+    std::vector<Mesh::Vertex_index> id;
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) id.push_back(grid.add_vertex(Point(i, j, 0.)));
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const auto v00 = id[j * (n + 1) + i], v10 = id[j * (n + 1) + i + 1], v01 = id[(j + 1) * (n + 1) + i],
+                   v11 = id[(j + 1) * (n + 1) + i + 1];
+        grid.add_face(v00, v10, v11);
+        grid.add_face(v00, v11, v01);
+      }
+    cgal_wm::laplacian_smooth(grid, 0.3, 5);
+    for (auto v : grid.vertices()) CHECK(grid.point(v).z() == 0.);
+    CHECK_THROWS_AS(cgal_wm::laplacian_smooth(grid, 1.5, 1), cgal_wm::Error);
   }
 }

@@ -1,0 +1,142 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+//
+// bench_detection MESH [--loop K] [--repeat R] [--keep F]
+//
+// Detection of an attacked copy, stage by stage. MESH (optionally Loop-subdivided K times
+// first; fandisk.off with --loop 2 has 103k vertices) is marked with the default embedding;
+// the copy is re-ordered, simplified to F of its vertices (default 0.5, half-edge collapses)
+// and moved by a random similarity. Then, R times (default 3), a detector is built from the
+// original (this builds its pyramid, the cost a user pays once per original) and
+// detect_copy() runs registration, resampling and extraction. Prints one JSON object with
+// the medians of the R runs: pyramid build seconds beside the seconds of every detection
+// stage, measured in the same run.
+
+#include "bench_util.h"
+
+#include <cgal_wm/attacks.h>
+#include <cgal_wm/io.h>
+#include <cgal_wm/watermark.h>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Subdivision_method_3/subdivision_methods_3.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <nlohmann/json.hpp>
+
+#include <iostream>
+#include <string>
+#include <vector>
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<K::Point_3>;
+
+namespace {
+const char* const usage_line = "usage: bench_detection MESH [--loop K] [--repeat R] [--keep F]\n";
+}
+
+int main(int argc, char** argv)
+{
+  std::vector<std::string> positional;
+  std::size_t loop = 0, repeat = 3;
+  double keep = 0.5;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << usage_line << "  --loop K    Loop-subdivide the mesh K times first (default 0, at most 6)\n"
+                << "  --repeat R  detections timed, medians reported (default 3)\n"
+                << "  --keep F    fraction of the vertices the simplification keeps (default 0.5)\n";
+      return 0;
+    }
+    if ((a == "--loop" || a == "--repeat") && i + 1 < argc) {
+      const std::string v = argv[++i];
+      std::size_t& target = a == "--loop" ? loop : repeat;
+      if (v == "0" && a == "--loop") target = 0;
+      else if (!bench::parse_positive(v, target) || (a == "--loop" && target > 6)) {
+        std::cerr << "bench_detection: " << a << " needs " << (a == "--loop" ? "an integer from 0 to 6" : "a positive integer")
+                  << ", got '" << v << "'\n";
+        return 2;
+      }
+    } else if (a == "--keep" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      char* end = nullptr;
+      keep = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(keep > 0. && keep <= 1.)) {
+        std::cerr << "bench_detection: --keep needs a fraction in (0, 1], got '" << v << "'\n";
+        return 2;
+      }
+    } else if (!a.empty() && a[0] == '-') {
+      std::cerr << "bench_detection: unknown or incomplete option '" << a << "'\n" << usage_line;
+      return 2;
+    } else positional.push_back(a);
+  }
+  if (positional.size() != 1) {
+    std::cerr << usage_line;
+    return 2;
+  }
+
+  try {
+    Mesh original;
+    cgal_wm::read_triangle_mesh(positional[0], original);
+    if (loop) CGAL::Subdivision_method_3::Loop_subdivision(original, CGAL::parameters::number_of_iterations(int(loop)));
+    const std::string key = "bench-detection";
+
+    auto t0 = std::chrono::steady_clock::now();
+    const cgal_wm::Watermark_embedder<K> embedder(original);
+    const double embedder_pyramid = bench::seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    const auto marked = embedder.embed(key);
+    const double embed_seconds = bench::seconds_since(t0);
+
+    Mesh suspect = original;
+    cgal_wm::set_positions(suspect, marked.positions);
+    suspect = cgal_wm::reorder_vertices(suspect, 1);
+    cgal_wm::simplify(suspect, keep);
+    suspect.collect_garbage();
+    cgal_wm::apply_similarity(suspect, cgal_wm::random_similarity(2, 10. * marked.record.diagonal));
+
+    std::vector<double> build, registration, resampling, extraction, total, correlation;
+    cgal_wm::Detection_result last;
+    for (std::size_t run = 0; run < repeat; ++run) {
+      t0 = std::chrono::steady_clock::now();
+      const cgal_wm::Watermark_detector<K> detector(original, marked.record);
+      build.push_back(bench::seconds_since(t0));
+      t0 = std::chrono::steady_clock::now();
+      last = detector.detect_copy(original, suspect, key);
+      total.push_back(bench::seconds_since(t0));
+      registration.push_back(last.registration_seconds);
+      resampling.push_back(last.resampling_seconds);
+      extraction.push_back(last.extraction_seconds);
+      correlation.push_back(last.correlation);
+    }
+
+    nlohmann::json out;
+    out["mesh"] = positional[0];
+    out["loop"] = loop;
+    out["vertices"] = original.number_of_vertices();
+    out["suspect_vertices"] = suspect.number_of_vertices();
+    out["keep"] = keep;
+    out["bits"] = marked.record.bits;
+    out["level"] = marked.record.level;
+    out["embed_seconds"] = embed_seconds;
+    out["embedder_pyramid_seconds"] = embedder_pyramid;
+    out["repeat"] = repeat;
+    out["median_seconds"] = {{"detector_pyramid_build", bench::median(build)},
+                             {"registration", bench::median(registration)},
+                             {"resampling", bench::median(resampling)},
+                             {"extraction", bench::median(extraction)},
+                             {"detect_copy_total", bench::median(total)}};
+    out["detection_over_build"] = bench::median(total) / bench::median(build);
+    out["correlation"] = last.correlation;
+    out["p_value"] = last.p_value;
+    out["detected"] = last.detected;
+    out["matched"] = last.matched;
+    out["projected"] = last.projected;
+    out["missing"] = last.missing;
+    out["registration_residual"] = last.registration_residual;
+    std::cout << out.dump() << std::endl;
+  } catch (const cgal_wm::Error& e) {
+    std::cerr << "bench_detection: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

@@ -16,6 +16,8 @@
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Kernel_traits.h>
+#include <CGAL/Orthogonal_k_neighbor_search.h>
+#include <CGAL/Search_traits_3.h>
 
 #include <Eigen/Dense>
 
@@ -62,8 +64,9 @@ struct Registration_options {
   unsigned trial_iterations = 8;
   /// ICP iterations from the best initial alignment. Default 100.
   unsigned iterations = 100;
-  /// Stop when the relative energy decrease of a step is below this. Default 1e-12.
-  double tolerance = 1e-12;
+  /// Stop when a step moves the kept points by less than this fraction of the original's
+  /// bounding-box diagonal (RMS), or when it does not lower the energy. Default 1e-10.
+  double tolerance = 1e-10;
   /// At most this many suspect vertices are used (an evenly strided subset). Default 20000.
   std::size_t max_points = 20000;
   /// At most this many of them are used to rank the initial alignments that survive the
@@ -235,6 +238,15 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
   std::vector<std::pair<double, std::size_t>> order;
   double trim = o.trim;
   bool with_normals = false;
+  // The screening of the initial alignments pairs points with the nearest original vertex (a
+  // k-d tree) instead of the nearest surface point, far cheaper from the poor poses most
+  // candidates start in, and fits rigid motions at the moment scale.
+  bool to_vertices = false;
+  using Search_traits = CGAL::Search_traits_3<K>;
+  using Search = CGAL::Orthogonal_k_neighbor_search<Search_traits>;
+  std::vector<Point> original_points;
+  for (const auto& p : po) original_points.emplace_back(p.x(), p.y(), p.z());
+  const typename Search::Tree vertex_tree(original_points.begin(), original_points.end());
   // Pairs every used point (under T) with its nearest point on the original, keeps all but
   // the `trim` farthest; kx are the suspect points, ky their partners, kn the original's
   // normals there (when `with_normals`). Returns the mean squared distance of the kept pairs.
@@ -247,7 +259,11 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
     for (std::size_t i = 0; i < used.size(); ++i) {
       xs[i] = T(used[i]);
       const Point q(xs[i].x(), xs[i].y(), xs[i].z());
-      if (with_normals) {
+      if (to_vertices) {
+        const Search nearest(vertex_tree, q, 1);
+        const Point c = nearest.begin()->first; // a copy: the iterator hands out a temporary
+        ys[i] = Eigen::Vector3d(CGAL::to_double(c.x()), CGAL::to_double(c.y()), CGAL::to_double(c.z()));
+      } else if (with_normals) {
         const auto hit = tree.closest_point_and_primitive(q);
         ys[i] = Eigen::Vector3d(CGAL::to_double(hit.first.x()), CGAL::to_double(hit.first.y()),
                                 CGAL::to_double(hit.first.z()));
@@ -282,6 +298,8 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
   // other; a 1% point-to-point term keeps it well posed on flat parts.
   auto step = [&](const Similarity& T, const std::vector<Eigen::Vector3d>& kx, const std::vector<Eigen::Vector3d>& ky,
                   const std::vector<Eigen::Vector3d>& kn) {
+    // screening keeps the moment scale: free scale against nearest vertices shrinks the suspect
+    if (to_vertices) return internal::fit_similarity(kx, ky, T.scale, T.scale);
     if (!with_normals) return internal::fit_similarity(kx, ky, 0.5 * s0, 2. * s0);
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (const auto& x : kx) c += T(x);
@@ -319,9 +337,11 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
     energy = pair_up(T, kx, ky, kn);
     for (ran = 0; ran < iterations; ++ran) {
       const Similarity next = step(T, kx, ky, kn);
+      double moved = 0.;
+      for (const auto& x : kx) moved += (next(x) - T(x)).squaredNorm();
       std::vector<Eigen::Vector3d> nx, ny, nn;
       const double e = pair_up(next, nx, ny, nn);
-      const bool done = e >= energy * (1. - o.tolerance);
+      const bool done = e >= energy || std::sqrt(moved / double(kx.size())) < o.tolerance * diag;
       if (e <= energy) {
         T = next;
         energy = e;
@@ -374,6 +394,7 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
   if (starts.size() > o.candidates) {
     used.clear();
     subsample(std::min(o.screening_points, o.trial_points), used);
+    to_vertices = true;
     for (std::size_t k = 0; k < starts.size(); ++k) {
       double e;
       unsigned ran;
@@ -383,6 +404,7 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
     // the identity always goes on (a copy in place must not lose to a lucky screening)
     std::sort(screened.begin() + 1, screened.end());
     screened.resize(std::max<std::size_t>(1, o.candidates));
+    to_vertices = false;
   } else {
     for (std::size_t k = 0; k < starts.size(); ++k) screened.emplace_back(0., k);
   }

@@ -47,11 +47,18 @@ log "cgal_wm attack $marked $attacked --noise 0.001 (uniform noise, 0.1% of the 
 log "cgal_wm detect $model $attacked --key ... --record $marked.wmrec"
 "$tool" detect "$model" "$attacked" --key "$key" --record "$marked.wmrec" || status=$?
 
-log "the attacked copy tested with a wrong key (expected: not detected)"
+decimated="$out/$(basename "${model%.*}")_decimated.off"
+log "cgal_wm attack $marked $decimated --simplify 0.5 --reorder --similarity (half the vertices, shuffled, moved)"
+"$tool" attack "$marked" "$decimated" --simplify 0.5 --reorder --similarity --seed 7
+
+log "cgal_wm detect $model $decimated --key ... --record $marked.wmrec (registered and resampled automatically)"
+"$tool" detect "$model" "$decimated" --key "$key" --record "$marked.wmrec" || status=$?
+
+log "the noisy copy tested with a wrong key (expected: not detected)"
 "$tool" detect "$model" "$attacked" --key "not-the-key" --record "$marked.wmrec" || true
 
 if [[ $status -ne 0 ]]; then
   printf '\ndemo.sh: the watermark was NOT detected (exit %s)\n' "$status" >&2
   exit 1
 fi
-printf '\ndemo.sh: OK (message embedded, detected before and after the attack; outputs in %s/)\n' "$out"
+printf '\ndemo.sh: OK (message embedded; mark detected in the copy, after noise, and after decimation + similarity; outputs in %s/)\n' "$out"

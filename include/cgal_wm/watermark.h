@@ -726,8 +726,7 @@ public:
     if (suspect.size() != record_.vertices)
       throw Mismatch_error("cgal_wm: the suspect has " + std::to_string(suspect.size()) + " vertices, the original " +
                            std::to_string(record_.vertices) +
-                           "; detection needs the original's connectivity (registration and resampling are not "
-                           "available yet)");
+                           "; use detect_copy() for a copy with other connectivity");
     Detection_result d;
     d.max_false_positive_rate = max_false_positive_rate;
     const bool differential = (extractor_override_.empty() ? record_.extractor : extractor_override_) == "differential";

@@ -81,6 +81,22 @@ s=$(status_of "$tool" attack "$work/marked.off" "$work/attacked.off" --noise 0.0
 check "attack exits 0" test "$s" -eq 0
 s=$(status_of "$tool" detect "$work/original.off" "$work/attacked.off" --key k1 --record "$work/marked.off.wmrec")
 check "mildly attacked copy detected" test "$s" -eq 0
+s=$(status_of "$tool" attack "$work/marked.off" "$work/moved.off" --simplify 0.5 --reorder --similarity --seed 3 --json)
+check "attack --simplify --reorder --similarity exits 0" test "$s" -eq 0
+check "attack --json reports the vertices left" grep -q '"vertices":' "$work/out"
+s=$(status_of "$tool" detect "$work/original.off" "$work/moved.off" --key k1 --record "$work/marked.off.wmrec" --json)
+check "decimated, shuffled and moved copy detected" test "$s" -eq 0
+check "detect --json reports registration" grep -q '"registered":true' "$work/out"
+s=$(status_of "$tool" attack "$work/marked.off" "$work/cropped.off" --crop y+)
+check "attack --crop exits 0" test "$s" -eq 0
+s=$(status_of "$tool" detect "$work/original.off" "$work/cropped.off" --key k1 --record "$work/marked.off.wmrec" --json)
+check "cropped copy detected" test "$s" -eq 0
+for bad in "--crop w+" "--simplify 0" "--simplify 1.5" "--lambda 2 --smooth 1" "--crop-fraction 1 --crop x-"; do
+  # shellcheck disable=SC2086
+  s=$(status_of "$tool" attack "$work/marked.off" "$work/bad.off" $bad)
+  check "attack $bad is an error" test "$s" -ge 2
+  check "attack $bad writes nothing" test ! -e "$work/bad.off"
+done
 s=$(status_of "$tool" frobnicate)
 check "unknown verb is an error" test "$s" -ge 2
 check "no temporary files left behind" test -z "$(find "$work" -name '.*.tmp*')"

@@ -124,6 +124,28 @@ TEST_CASE("attacked copies are registered, resampled and detected", "[registrati
       CHECK_FALSE(r.resampled);
       CHECK(r.correlation >= 0.99);
     }
+    {
+      // same connectivity: registration from the vertex correspondences, unbiased by noise
+      Mesh noisy = copy;
+      cgal_wm::add_uniform_noise(noisy, 0.001, 3);
+      Mesh s = noisy;
+      const auto applied = cgal_wm::random_similarity(12, 10. * diag);
+      cgal_wm::apply_similarity(s, applied);
+      const auto r = det.detect_copy(m, s, "owner");
+      const auto in_frame = det.detect(noisy, "owner");
+      double worst = 0.;
+      const auto pn = cgal_wm::get_positions(noisy);
+      for (const auto& p : pn) {
+        const Eigen::Vector3d x(p.x(), p.y(), p.z());
+        worst = std::max(worst, (r.transform(applied(x)) - x).norm());
+      }
+      INFO(name << " noise 0.1% + similarity: correlation " << r.correlation << " (in frame " << in_frame.correlation
+                << "), transform error " << worst / diag << " of the diagonal");
+      CHECK(r.registered);
+      // the registration error stays well below the marks it must preserve
+      CHECK(worst <= 0.5 * marked.record.rms * diag);
+      CHECK(r.detected == in_frame.detected);
+    }
     for (int axis = 0; axis < 3; ++axis)
       for (const bool from_max : {false, true}) {
         // Cropped vertices are erasures: with the copy left in the original's frame, every

@@ -131,7 +131,9 @@ struct Detection_result {
   /// @{
   bool registered = false;            ///< the suspect was registered onto the original
   Similarity transform;               ///< suspect -> original frame (identity if not registered)
-  double registration_residual = 0.;  ///< RMS of the kept ICP pairs / diagonal
+  /// RMS distance after registration / diagonal, over the kept pairs: ICP pairs, or vertex
+  /// pairs when the suspect has the original's connectivity (the fit then uses those)
+  double registration_residual = 0.;
   bool resampled = false;             ///< the suspect was resampled onto the original's connectivity
   std::size_t matched = 0, projected = 0, missing = 0; ///< resampling counts (vertices)
   double registration_seconds = 0., resampling_seconds = 0., extraction_seconds = 0.;
@@ -804,11 +806,43 @@ public:
       in_frame = std::sqrt(sum / double(op.size())) < o.in_frame_distance * record_.diagonal;
     }
     if (o.registration && !in_frame) {
-      const auto reg = register_suspect(original, work, o.registration_options);
-      apply_similarity(work, reg.transform);
+      if (same) {
+        // Vertex i of the suspect is vertex i of the original: fit the similarity to those
+        // pairs rather than to nearest points, which noise biases near sharp edges. The fit is
+        // trimmed like the ICP refinement (the farthest `final_trim` of the pairs left out,
+        // five rounds) so that the marks themselves do not pull it.
+        std::vector<Eigen::Vector3d> xs, ys;
+        for (const auto& p : get_positions(work)) xs.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+        for (const auto& p : pyramid_->original_positions())
+          ys.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+        d.transform = internal::fit_similarity(xs, ys);
+        const std::size_t keep = std::max<std::size_t>(
+            3, std::size_t(double(xs.size()) * (1. - std::clamp(o.registration_options.final_trim, 0., 0.9))));
+        std::vector<std::pair<double, std::size_t>> order(xs.size());
+        std::vector<Eigen::Vector3d> kx, ky;
+        double sum = 0.;
+        for (int round = 0; round <= 5; ++round) {
+          for (std::size_t i = 0; i < xs.size(); ++i) order[i] = {(d.transform(xs[i]) - ys[i]).squaredNorm(), i};
+          std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(keep - 1), order.end());
+          sum = 0.;
+          for (std::size_t k = 0; k < keep; ++k) sum += order[k].first;
+          if (round == 5) break;
+          kx.clear();
+          ky.clear();
+          for (std::size_t k = 0; k < keep; ++k) {
+            kx.push_back(xs[order[k].second]);
+            ky.push_back(ys[order[k].second]);
+          }
+          d.transform = internal::fit_similarity(kx, ky);
+        }
+        d.registration_residual = std::sqrt(sum / double(keep)) / record_.diagonal;
+      } else {
+        const auto reg = register_suspect(original, work, o.registration_options);
+        d.transform = reg.transform;
+        d.registration_residual = reg.residual;
+      }
+      apply_similarity(work, d.transform);
       d.registered = true;
-      d.transform = reg.transform;
-      d.registration_residual = reg.residual;
     }
     d.registration_seconds = since(t0);
     t0 = Clock::now();

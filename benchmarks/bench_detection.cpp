@@ -64,15 +64,9 @@ int main(int argc, char** argv)
         std::cerr << "bench_detection: --keep needs a fraction in (0, 1], got '" << v << "'\n";
         return 2;
       }
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "bench_detection: unknown or incomplete option '" << a << "'\n" << usage_line;
-      return 2;
-    } else positional.push_back(a);
+    } else if (!bench::take_positional("bench_detection", a, usage_line, positional)) return 2;
   }
-  if (positional.size() != 1) {
-    std::cerr << usage_line;
-    return 2;
-  }
+  if (!bench::exactly_one(positional, usage_line)) return 2;
 
   try {
     Mesh original;

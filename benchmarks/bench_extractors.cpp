@@ -61,15 +61,9 @@ int main(int argc, char** argv)
       }
     } else if (a == "--key" && i + 1 < argc && argv[i + 1][0] != '\0') {
       key = argv[++i];
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "bench_extractors: unknown or incomplete option '" << a << "'\n" << usage_line;
-      return 2;
-    } else positional.push_back(a);
+    } else if (!bench::take_positional("bench_extractors", a, usage_line, positional)) return 2;
   }
-  if (positional.size() != 1) {
-    std::cerr << usage_line;
-    return 2;
-  }
+  if (!bench::exactly_one(positional, usage_line)) return 2;
 
   try {
     const auto t0 = std::chrono::steady_clock::now();

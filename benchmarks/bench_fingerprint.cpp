@@ -74,15 +74,9 @@ int main(int argc, char** argv)
         return 2;
       }
     } else if (a == "--open-loop") open_loop = true;
-    else if (!a.empty() && a[0] == '-') {
-      std::cerr << "bench_fingerprint: unknown or incomplete option '" << a << "'\n" << usage_line;
-      return 2;
-    } else positional.push_back(a);
+    else if (!bench::take_positional("bench_fingerprint", a, usage_line, positional)) return 2;
   }
-  if (positional.size() != 1) {
-    std::cerr << usage_line;
-    return 2;
-  }
+  if (!bench::exactly_one(positional, usage_line)) return 2;
 
   try {
     Mesh mesh;

@@ -111,15 +111,9 @@ int main(int argc, char** argv)
         std::cerr << "bench_robustness: --key needs a non-empty key\n";
         return 2;
       }
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "bench_robustness: unknown or incomplete option '" << a << "'\n" << usage_line;
-      return 2;
-    } else positional.push_back(a);
+    } else if (!bench::take_positional("bench_robustness", a, usage_line, positional)) return 2;
   }
-  if (positional.size() != 1) {
-    std::cerr << usage_line;
-    return 2;
-  }
+  if (!bench::exactly_one(positional, usage_line)) return 2;
 
   try {
     const auto t0 = std::chrono::steady_clock::now();

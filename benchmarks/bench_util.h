@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,27 @@ inline bool parse_positive(const std::string& s, std::size_t& out)
     return false;
   out = std::stoul(s);
   return out > 0;
+}
+
+// The last branch of every benchmark's argument loop: an unknown option is an error (false,
+// after saying so), anything else a positional argument.
+inline bool take_positional(const char* program, const std::string& a, const char* usage,
+                            std::vector<std::string>& positional)
+{
+  if (!a.empty() && a[0] == '-') {
+    std::cerr << program << ": unknown or incomplete option '" << a << "'\n" << usage;
+    return false;
+  }
+  positional.push_back(a);
+  return true;
+}
+
+// Every benchmark takes exactly one mesh; false (after printing the usage) otherwise.
+inline bool exactly_one(const std::vector<std::string>& positional, const char* usage)
+{
+  if (positional.size() == 1) return true;
+  std::cerr << usage;
+  return false;
 }
 
 } // namespace bench

@@ -12,7 +12,8 @@ endif()
 option(CGAL_WM_BUILD_TESTS "Build the unit tests" ${CGAL_WM_IS_TOP_LEVEL})
 option(CGAL_WM_BUILD_EXAMPLES "Build the example programs" ${CGAL_WM_IS_TOP_LEVEL})
 option(CGAL_WM_BUILD_BENCHMARKS "Build the benchmarks" ${CGAL_WM_IS_TOP_LEVEL})
-option(CGAL_WM_USE_CCACHE "Use ccache as compiler launcher when available" ON)
+# ccache speeds up the project's own builds; a parent project decides for itself.
+option(CGAL_WM_USE_CCACHE "Use ccache as compiler launcher when available" ${CGAL_WM_IS_TOP_LEVEL})
 
 # Default to an optimised build for single-config generators. This has to
 # happen before find_package(CGAL), which otherwise picks its own default.
@@ -61,6 +62,14 @@ target_compile_features(cgal_wm INTERFACE cxx_std_17)
 function(cgal_wm_enable_warnings target)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(${target} PRIVATE -Wall -Wextra)
+    # GCC 12 reports -Wmaybe-uninitialized false positives on Eigen's fixed-size matrices once
+    # CGAL's Garland-Heckbert policies and Eigen solvers are inlined into the library's
+    # templates (Eigen's copy constructor of an uninitialised-by-design 4x4 quadric): screens
+    # of them per translation unit, none about our code. Only that warning is silenced, and
+    # only for GCC >= 12, so that every other warning stays visible.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
+      target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+    endif()
   elseif(MSVC)
     target_compile_options(${target} PRIVATE /W3)
   endif()
@@ -92,6 +101,23 @@ endif()
 
 if(CGAL_WM_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+# --- API reference (Doxygen) -------------------------------------------------
+
+# `cmake --build build --target doc` writes the HTML reference to build/doc/html; the target
+# exists when Doxygen is found and is never part of the default build.
+find_package(Doxygen QUIET)
+option(CGAL_WM_BUILD_DOC "Provide the 'doc' target (API reference) when Doxygen is found" ${CGAL_WM_IS_TOP_LEVEL})
+if(CGAL_WM_BUILD_DOC AND DOXYGEN_FOUND)
+  set(CGAL_WM_DOC_OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/doc")
+  configure_file(docs/Doxyfile.in "${CMAKE_CURRENT_BINARY_DIR}/Doxyfile" @ONLY)
+  add_custom_target(doc
+    COMMAND ${CMAKE_COMMAND} -E make_directory "${CGAL_WM_DOC_OUTPUT}"
+    COMMAND Doxygen::doxygen "${CMAKE_CURRENT_BINARY_DIR}/Doxyfile"
+    WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
+    COMMENT "cgal_wm: API reference in ${CGAL_WM_DOC_OUTPUT}/html"
+    VERBATIM)
 endif()
 
 # --- installation -----------------------------------------------------------

@@ -279,7 +279,7 @@ TEST_CASE("bad input gets a clear exception", "[pyramid][errors]")
 
 TEST_CASE("a level that the quality filter cannot reach stops the pyramid early", "[pyramid]")
 {
-  // An octahedron cannot go below 4 vertices (a tetrahedron): ask for 2.
+  // An icosahedron cannot go below 4 vertices (a tetrahedron): ask for 2.
   Mesh m;
   CGAL::make_icosahedron(m, Point(0, 0, 0), 1.);
   const auto pyr = cgal_wm::build_pyramid(m, 2);

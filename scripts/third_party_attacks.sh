@@ -1,0 +1,114 @@
+#!/usr/bin/env bash
+# Robustness against an attacker's own tools: marks each MESH with each key through the
+# cgal_wm command, attacks the marked copy with MeshLab's filters (meshlabserver under Xvfb),
+# and detects through the command, as a user would. Not part of the tests: it needs Debian's
+# `meshlab`, `xvfb` and `xauth` packages (installed when missing, as root or with sudo).
+#
+#   bash scripts/third_party_attacks.sh [--keys N] [--embed "OPTIONS"] [--out DIR] MESH...
+#
+# Prints one JSON line per (mesh, key, attack) and a markdown summary at the end; the copies
+# stay in DIR (default third_party_output/).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+source scripts/common.sh
+
+keys=2 embed_opts="" out=third_party_output meshes=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --keys) keys="$2"; shift 2 ;;
+    --embed) embed_opts="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    -*) echo "third_party_attacks.sh: unknown option $1" >&2; exit 2 ;;
+    *) meshes+=("$1"); shift ;;
+  esac
+done
+[[ ${#meshes[@]} -gt 0 ]] || { echo "usage: third_party_attacks.sh [--keys N] [--embed OPTS] [--out DIR] MESH..." >&2; exit 2; }
+
+if [[ "${CGAL_WM_SKIP_PACKAGES:-0}" != 1 ]]; then
+  CGAL_WM_REQUIRED_PACKAGES+=(meshlab xvfb xauth)
+  ensure_packages
+fi
+build="${CGAL_WM_BUILD_DIR:-$CGAL_WM_BUILD_ROOT/demo}"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCGAL_WM_BUILD_TESTS=OFF -DCGAL_WM_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build "$build" -j"$(nproc)" --target cgal_wm_cli >/dev/null
+cli="$build/examples/cgal_wm"
+mkdir -p "$out"
+
+json_get() { python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d.get(sys.argv[2]))' "$@"; }
+
+# meshlab_script NAME DIAG: writes the filter script of attack NAME for a mesh of diagonal DIAG.
+meshlab_script() {
+  local name="$1" diag="$2" f="$out/$1.mlx"
+  local cell; cell=$(python3 -c "print($diag*0.01)")
+  python3 - "$name" "$diag" "$cell" > "$f" <<'PY'
+import sys
+name, diag, cell = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+def p(t, n, v, extra=""):
+    return f'  <Param type="{t}" value="{v}" name="{n}"{extra}/>'
+absp = lambda n, v: p("RichAbsPerc", n, v, f' min="0" max="{diag}"')
+F = {
+ "taubin10": ("Taubin Smooth", [p("RichFloat","lambda",0.5), p("RichFloat","mu",-0.53), p("RichInt","stepSmoothNum",10), p("RichBool","Selected","false")]),
+ "taubin30": ("Taubin Smooth", [p("RichFloat","lambda",0.5), p("RichFloat","mu",-0.53), p("RichInt","stepSmoothNum",30), p("RichBool","Selected","false")]),
+ "laplacian_cot3": ("Laplacian Smooth", [p("RichInt","stepSmoothNum",3), p("RichBool","Boundary","true"), p("RichBool","cotangentWeight","true"), p("RichBool","Selected","false")]),
+ "quadric_1_8": ("Simplification: Quadric Edge Collapse Decimation", [p("RichInt","TargetFaceNum",0), p("RichFloat","TargetPerc",0.125), p("RichFloat","QualityThr",0.3), p("RichBool","PreserveBoundary","false"), p("RichFloat","BoundaryWeight",1), p("RichBool","PreserveNormal","false"), p("RichBool","PreserveTopology","false"), p("RichBool","OptimalPlacement","true"), p("RichBool","PlanarQuadric","false"), p("RichFloat","PlanarWeight",0.001), p("RichBool","QualityWeight","false"), p("RichBool","AutoClean","true"), p("RichBool","Selected","false")]),
+ "clustering_1pct": ("Simplification: Clustering Decimation", [absp("Threshold", cell), p("RichBool","Selected","false")]),
+ "loop": ("Subdivision Surfaces: Loop", ['  <Param type="RichEnum" value="0" enum_val0="Loop" enum_val1="Enhance regularity" enum_val2="Enhance continuity" enum_cardinality="3" name="LoopWeight"/>', p("RichInt","Iterations",1), absp("Threshold", 0), p("RichBool","Selected","false")]),
+ "midpoint": ("Subdivision Surfaces: Midpoint", [p("RichInt","Iterations",1), absp("Threshold", 0), p("RichBool","Selected","false")]),
+}
+title, params = F[name]
+print('<!DOCTYPE FilterScript>\n<FilterScript>\n <filter name="%s">\n%s\n </filter>\n</FilterScript>' % (title, "\n".join(params)))
+PY
+  printf '%s' "$f"
+}
+
+attacks=(taubin10 taubin30 laplacian_cot3 quadric_1_8 clustering_1pct loop midpoint)
+results="$out/results.jsonl"
+: > "$results"
+for mesh in "${meshes[@]}"; do
+  base=$(basename "${mesh%.*}")
+  "$cli" info "$mesh" --json > "$out/$base.info.json"
+  diag=$(json_get "$out/$base.info.json" diagonal)
+  for ((k = 1; k <= keys; ++k)); do
+    key="third-party-$k"
+    marked="$out/$base.k$k.off"
+    # shellcheck disable=SC2086
+    "$cli" embed "$mesh" "$marked" --key "$key" --json --quiet $embed_opts > "$out/$base.k$k.embed.json"
+    for a in "${attacks[@]}"; do
+      script=$(meshlab_script "$a" "$diag")
+      copy="$out/$base.k$k.$a.ply"
+      status=ok
+      timeout 300 xvfb-run -a meshlabserver -i "$marked" -o "$copy" -s "$script" > "$out/$base.k$k.$a.log" 2>&1 || status=attack_failed
+      det="$out/$base.k$k.$a.detect.json"
+      rc=0
+      if [[ $status == ok ]]; then
+        "$cli" detect "$mesh" "$copy" --key "$key" --record "$marked.wmrec" --json --quiet > "$det" 2> "$det.err" || rc=$?
+        [[ $rc -le 1 ]] || status="detect_error: $(head -c 200 "$det.err")"
+      fi
+      python3 - "$base" "$k" "$a" "$status" "$det" >> "$results" <<'PY'
+import json, sys
+base, k, a, status, det = sys.argv[1:6]
+row = {"mesh": base, "key": int(k), "attack": a, "status": status}
+if status == "ok":
+    d = json.load(open(det))
+    row.update({x: d.get(x) for x in ("detected", "correlation", "p_value", "bits", "erased")})
+print(json.dumps(row))
+PY
+      tail -1 "$results"
+    done
+  done
+done
+
+python3 - "$results" <<'PY'
+import json, sys, collections
+rows = [json.loads(l) for l in open(sys.argv[1])]
+by = collections.defaultdict(list)
+for r in rows: by[r["attack"]].append(r)
+print("\n| MeshLab attack | detected (p ≤ 1e-6) | mean correlation | worst p |\n|---|---|---|---|")
+for a, rs in by.items():
+    ok = [r for r in rs if r["status"] == "ok"]
+    det = sum(1 for r in ok if r["detected"])
+    mc = sum(r["correlation"] for r in ok) / len(ok) if ok else float("nan")
+    wp = max((r["p_value"] for r in ok), default=float("nan"))
+    err = len(rs) - len(ok)
+    print(f"| {a} | {det}/{len(rs)}{' (' + str(err) + ' errors)' if err else ''} | {mc:.3f} | {wp:.2g} |")
+PY

@@ -11,7 +11,7 @@
 #include <cgal_wm/internal/collapse_policies.h>
 #include <cgal_wm/internal/indexed_mesh.h>
 #include <cgal_wm/random.h>
-#include <cgal_wm/registration.h>
+#include <cgal_wm/similarity.h>
 
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/manifoldness.h>
@@ -87,27 +87,6 @@ TriangleMesh reorder_vertices(const TriangleMesh& tm, std::uint64_t seed)
     CGAL::Euler::add_face(t, out);
   }
   return out;
-}
-
-/// \ingroup cgal_wm_attacks
-/// A random similarity: rotation from a uniform random unit quaternion, scale log-uniform in
-/// [`min_scale`, `max_scale`], translation uniform in a cube of side `translation`, all drawn
-/// from `Keyed_generator(seed)`.
-inline Similarity random_similarity(std::uint64_t seed, double translation = 1., double min_scale = 0.1,
-                                    double max_scale = 10.)
-{
-  Keyed_generator g(seed);
-  Eigen::Quaterniond q;
-  do {
-    q = Eigen::Quaterniond(2. * g.uniform01() - 1., 2. * g.uniform01() - 1., 2. * g.uniform01() - 1.,
-                           2. * g.uniform01() - 1.);
-  } while (q.norm() > 1. || q.norm() < 0.1);
-  q.normalize();
-  Similarity s;
-  s.rotation = q.toRotationMatrix();
-  s.scale = std::exp(std::log(min_scale) + g.uniform01() * (std::log(max_scale) - std::log(min_scale)));
-  s.translation = Eigen::Vector3d(g.uniform01() - 0.5, g.uniform01() - 0.5, g.uniform01() - 0.5) * translation;
-  return s;
 }
 
 /// \ingroup cgal_wm_attacks

@@ -6,23 +6,100 @@
 /// Imperceptibility measures: how far one surface is from another, relative to the
 /// bounding-box diagonal of the reference.
 
-#include <cgal_wm/internal/indexed_mesh.h>
+#include <cgal_wm/exceptions.h>
+#include <cgal_wm/internal/geometry.h>
+#include <cgal_wm/internal/geometry_parameters.h>
 
-#include <CGAL/AABB_face_graph_triangle_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/Kernel_traits.h>
-#include <CGAL/Polygon_mesh_processing/bbox.h>
+#include <CGAL/Named_function_parameters.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
-#include <CGAL/boost/graph/properties.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/boost/graph/named_params_helper.h>
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <vector>
 
 namespace cgal_wm {
 
 /// \defgroup cgal_wm_metrics Metrics
+
+namespace internal {
+// Option values of surface_distance(), initialised to its defaults.
+struct Surface_distance_settings {
+  double samples_per_face = 2.;
+  unsigned random_seed = 12345u;
+};
+} // namespace internal
+
+/// \ingroup cgal_wm_metrics
+/// The defaults of the named parameters of `surface_distance()`, by name
+/// (`metrics_defaults.samples_per_face`, `metrics_defaults.random_seed`).
+inline constexpr internal::Surface_distance_settings metrics_defaults{};
+
+/// \ingroup cgal_wm_metrics
+/// Length of the bounding-box diagonal of `tm`.
+/// \tparam TriangleMesh a model of `VertexListGraph`
+/// \param np optional named parameters:
+/// | name | description | default |
+/// |---|---|---|
+/// | `vertex_point_map` | the mesh's points | `get_const_property_map(CGAL::vertex_point, tm)` |
+template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
+double bounding_box_diagonal(const TriangleMesh& tm, const NamedParameters& np = CGAL::parameters::default_values())
+{
+  return internal::diagonal_of(internal::bbox_of(tm, internal::point_map_of(tm, np)));
+}
+
+/// \ingroup cgal_wm_metrics
+/// Largest side of the axis-aligned bounding box of `tm` (the "largest dimension of the
+/// object" in which the watermark threshold is expressed).
+/// \tparam TriangleMesh a model of `VertexListGraph`
+/// \param np optional named parameters: `vertex_point_map` as for `bounding_box_diagonal()`.
+template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
+double largest_bounding_box_side(const TriangleMesh& tm, const NamedParameters& np = CGAL::parameters::default_values())
+{
+  return internal::largest_side_of(internal::bbox_of(tm, internal::point_map_of(tm, np)));
+}
+
+namespace internal {
+
+// Checks what sampling and distance queries need of one side of surface_distance() besides
+// finite coordinates: faces, and a positive, finite total area (CGAL's area-weighted sampler draws
+// from [0, total area) and never returns when that interval is empty or not finite).
+template <typename TriangleMesh, typename VertexPointMap>
+void check_measurable(const TriangleMesh& tm, const VertexPointMap& vpm, const char* what)
+{
+  if (faces(tm).first == faces(tm).second)
+    throw Invalid_mesh_error(std::string("cgal_wm: ") + what + " has no faces; no surface distance can be measured");
+  const double area =
+      CGAL::to_double(CGAL::Polygon_mesh_processing::area(tm, CGAL::parameters::vertex_point_map(vpm)));
+  if (!(area > 0.) || !std::isfinite(area))
+    throw Invalid_mesh_error(std::string("cgal_wm: ") + what + " has " + (area > 0. ? "an infinite" : "zero") +
+                             " surface area; no surface distance can be measured");
+}
+
+// Samples of `from` (its vertices and `samples_per_face` random points per face on average),
+// each with its distance to the surface of `to`.
+template <typename TriangleMesh, typename VpmFrom, typename VpmTo>
+void sample_distances(const TriangleMesh& from, const VpmFrom& vpm_from, const TriangleMesh& to, const VpmTo& vpm_to,
+                      double samples_per_face, unsigned seed, std::vector<double>& out)
+{
+  using Point = typename boost::property_traits<VpmFrom>::value_type;
+  std::vector<Point> samples;
+  const std::size_t nf = static_cast<std::size_t>(std::distance(faces(from).first, faces(from).second));
+  CGAL::Polygon_mesh_processing::sample_triangle_mesh(
+      from, std::back_inserter(samples),
+      CGAL::parameters::number_of_points_on_faces(std::size_t(samples_per_face * double(nf)))
+          .do_sample_vertices(true)
+          .do_sample_edges(false)
+          .random_seed(seed)
+          .vertex_point_map(vpm_from));
+  Face_tree<TriangleMesh, VpmTo> tree(faces(to).first, faces(to).second, to, vpm_to);
+  tree.accelerate_distance_queries();
+  for (const auto& p : samples) out.push_back(std::sqrt(CGAL::to_double(tree.squared_distance(p))));
+}
+
+} // namespace internal
 
 /// \ingroup cgal_wm_metrics
 /// Distances between two surfaces, as fractions of the bounding-box diagonal of the first.
@@ -36,66 +113,41 @@ struct Surface_distance {
 };
 
 /// \ingroup cgal_wm_metrics
-/// Length of the bounding-box diagonal of `tm`.
-template <typename TriangleMesh>
-double bounding_box_diagonal(const TriangleMesh& tm)
-{
-  const auto b = CGAL::Polygon_mesh_processing::bbox(tm);
-  return std::sqrt(CGAL::square(b.xmax() - b.xmin()) + CGAL::square(b.ymax() - b.ymin()) +
-                   CGAL::square(b.zmax() - b.zmin()));
-}
-
-/// \ingroup cgal_wm_metrics
-/// Largest side of the axis-aligned bounding box of `tm` (the "largest dimension of the
-/// object" in which the watermark threshold is expressed).
-template <typename TriangleMesh>
-double largest_bounding_box_side(const TriangleMesh& tm)
-{
-  const auto b = CGAL::Polygon_mesh_processing::bbox(tm);
-  return std::max({b.xmax() - b.xmin(), b.ymax() - b.ymin(), b.zmax() - b.zmin()});
-}
-
-namespace internal {
-
-template <typename TriangleMesh, typename Point>
-void distances_to(const std::vector<Point>& samples, const TriangleMesh& target, std::vector<double>& out)
-{
-  using K = typename CGAL::Kernel_traits<Point>::Kernel;
-  using Primitive = CGAL::AABB_face_graph_triangle_primitive<TriangleMesh>;
-  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
-  Tree tree(faces(target).first, faces(target).second, target);
-  tree.accelerate_distance_queries();
-  for (const auto& p : samples) out.push_back(std::sqrt(CGAL::to_double(tree.squared_distance(p))));
-}
-
-} // namespace internal
-
-/// \ingroup cgal_wm_metrics
 /// Measures the distance between surfaces `a` (the reference) and `b` by sampling both (all
-/// vertices plus `samples_per_face` random points per face on average, from a fixed seed) and
-/// taking each sample's distance to the other surface through an AABB tree.
-/// \tparam TriangleMesh a model of `FaceListGraph` with an internal point map
-template <typename TriangleMesh>
-Surface_distance surface_distance(const TriangleMesh& a, const TriangleMesh& b, double samples_per_face = 2.)
+/// vertices plus `samples_per_face` random points per face on average, drawn with CGAL's
+/// area-weighted sampler from a fixed seed) and taking each sample's distance to the other
+/// surface through an AABB tree.
+/// \tparam TriangleMesh a model of `FaceListGraph` (both meshes)
+/// \param np_a optional named parameters of `a` and of the measure:
+/// | name | description | default |
+/// |---|---|---|
+/// | `vertex_point_map` | the points of `a` | `get_const_property_map(CGAL::vertex_point, a)` |
+/// | `samples_per_face` | random samples per face on average, on each surface | 2 |
+/// | `random_seed` | seed of the sampler | 12345 |
+/// \param np_b optional named parameters of `b`:
+/// | name | description | default |
+/// |---|---|---|
+/// | `vertex_point_map` | the points of `b` (same point type as those of `a`) | `get_const_property_map(CGAL::vertex_point, b)` |
+/// \throws Invalid_mesh_error when either mesh has no faces, a non-finite coordinate, or a
+///   total area that is zero or overflows (so that the call always returns or throws)
+template <typename TriangleMesh, typename NamedParametersA = CGAL::parameters::Default_named_parameters,
+          typename NamedParametersB = CGAL::parameters::Default_named_parameters>
+Surface_distance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
+                                  const NamedParametersA& np_a = CGAL::parameters::default_values(),
+                                  const NamedParametersB& np_b = CGAL::parameters::default_values())
 {
-  namespace PMP = CGAL::Polygon_mesh_processing;
-  using Point = typename boost::property_traits<
-      typename boost::property_map<TriangleMesh, CGAL::vertex_point_t>::const_type>::value_type;
+  const double per_face = internal::parameter_or(np_a, internal_np::samples_per_face, metrics_defaults.samples_per_face);
+  const unsigned seed = internal::parameter_or(np_a, CGAL::internal_np::random_seed, metrics_defaults.random_seed);
+  const auto [vpm_a, vpm_b] = internal::checked_point_maps(a, np_a, "the first mesh", b, np_b, "the second mesh");
+  internal::check_measurable(a, vpm_a, "the first mesh");
+  internal::check_measurable(b, vpm_b, "the second mesh");
+  if (!(per_face >= 0.) || !std::isfinite(per_face))
+    throw Error("cgal_wm: surface_distance() takes a finite, non-negative number of samples per face");
   Surface_distance d;
-  d.diagonal = bounding_box_diagonal(a);
+  d.diagonal = internal::diagonal_of(internal::bbox_of(a, vpm_a));
   std::vector<double> dist;
-  for (int side = 0; side < 2; ++side) {
-    const TriangleMesh& from = side ? b : a;
-    const TriangleMesh& to = side ? a : b;
-    std::vector<Point> pts;
-    const std::size_t nf = static_cast<std::size_t>(std::distance(faces(from).first, faces(from).second));
-    PMP::sample_triangle_mesh(from, std::back_inserter(pts),
-                              CGAL::parameters::number_of_points_on_faces(std::size_t(samples_per_face * double(nf)))
-                                  .do_sample_vertices(true)
-                                  .do_sample_edges(false)
-                                  .random_seed(12345u));
-    internal::distances_to(pts, to, dist);
-  }
+  internal::sample_distances(a, vpm_a, b, vpm_b, per_face, seed, dist);
+  internal::sample_distances(b, vpm_b, a, vpm_a, per_face, seed, dist);
   double s = 0.;
   for (double x : dist) {
     s += x * x;

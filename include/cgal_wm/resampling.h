@@ -6,24 +6,20 @@
 /// Resampling of a registered suspect onto the original's connectivity (docs/algorithm.md §9):
 /// matched vertices keep the suspect's positions, the others are projected onto the suspect's
 /// surface and relaxed with springs of the original's edge vectors, and vertices too far from
-/// the suspect (cropped away) are reported missing, so that their bits count as erasures.
+/// the suspect (cropped away) are reported missing, so that their bits count as erasures. The
+/// stages are in internal/resampling_stages.h.
 
 #include <cgal_wm/exceptions.h>
+#include <cgal_wm/internal/geometry.h>
+#include <cgal_wm/internal/geometry_parameters.h>
 #include <cgal_wm/internal/indexed_mesh.h>
-#include <cgal_wm/metrics.h>
+#include <cgal_wm/internal/resampling_stages.h>
 
-#include <CGAL/AABB_face_graph_triangle_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/Kernel_traits.h>
-#include <CGAL/Orthogonal_k_neighbor_search.h>
-#include <CGAL/Search_traits_3.h>
-
-#include <Eigen/Sparse>
+#include <CGAL/Named_function_parameters.h>
+#include <CGAL/boost/graph/named_params_helper.h>
 
 #include <algorithm>
-#include <cmath>
-#include <map>
+#include <type_traits>
 #include <vector>
 
 namespace cgal_wm {
@@ -31,35 +27,25 @@ namespace cgal_wm {
 /// \defgroup cgal_wm_resampling Resampling
 
 /// \ingroup cgal_wm_resampling
-/// Parameters of `resample_onto_original()`.
-struct Resampling_options {
-  /// An original vertex is matched to its nearest suspect vertex when it is closer than this
-  /// fraction of the original vertex's mean edge length; a suspect vertex claimed by several
-  /// original vertices goes to the closest. Default 0.1.
-  double match_fraction = 0.1;
-  /// A pair farther apart than `match_fraction` but closer than this fraction is matched too
-  /// when the neighbourhoods agree: both vertices have the same degree and at least three
-  /// quarters of the suspect vertex's neighbours are claimed by neighbours of the original vertex. This keeps noisy copies of a vertex and
-  /// rejects the relocated vertices of a full-edge-collapse simplification. Default 0.5.
-  double neighborhood_match_fraction = 0.5;
-  /// An unmatched original vertex farther than this from the suspect surface, in mean original
-  /// edge lengths, is missing (cropped away). Default 2.
-  double missing_edges = 2.;
-  /// Weight of the spring energy against the squared distances to the projections (the
-  /// paper's c_d). The default, 100, is much stiffer than the paper's 1e-3: with the
-  /// tangential freedom below, the springs carry the matched vertices' displacement, watermark
-  /// included, to the projected vertices around them, while the normal term keeps them on the
-  /// suspect's surface. Default 100.
-  double deformation_weight = 100.;
-  /// Weight of the tangential part of a vertex's offset from its nearest point on the suspect,
-  /// relative to the normal part: 1 is the plain squared distance to the projection, smaller
-  /// values let the springs place a vertex along the surface. Default 0.01.
-  double tangential_weight = 0.01;
-  /// Rounds of projection and solve (the nearest points are recomputed each round). Default 1.
-  int projection_rounds = 1;
-  /// Conjugate-gradient iterations at most. Default 500.
-  int cg_iterations = 500;
-};
+/// The defaults of the named parameters of `resample_onto_original()`, by name
+/// (`resampling_defaults.match_fraction` …).
+inline constexpr internal::Resampling_settings resampling_defaults{};
+
+namespace internal {
+
+template <typename NamedParameters>
+Resampling_settings resampling_settings(const NamedParameters& np)
+{
+  const Resampling_settings& d = resampling_defaults;
+  namespace t = internal_np;
+  return {parameter_or(np, t::match_fraction, d.match_fraction),
+          parameter_or(np, t::neighborhood_match_fraction, d.neighborhood_match_fraction),
+          parameter_or(np, t::missing_edges, d.missing_edges), parameter_or(np, t::deformation_weight, d.deformation_weight),
+          parameter_or(np, t::tangential_weight, d.tangential_weight),
+          parameter_or(np, t::projection_rounds, d.projection_rounds), parameter_or(np, t::cg_iterations, d.cg_iterations)};
+}
+
+} // namespace internal
 
 /// \ingroup cgal_wm_resampling
 /// One position per original vertex, and what happened to each.
@@ -76,190 +62,71 @@ struct Resampling_result {
 
 /// \ingroup cgal_wm_resampling
 /// Resamples `suspect` (already registered into the original's frame) onto the connectivity
-/// of `original`.
-/// \tparam TriangleMesh a model of `FaceListGraph` with an internal point map
-template <typename TriangleMesh>
+/// of `original`: one position per original vertex, in the order of `vertices(original)`.
+///
+/// Stages: matching (`internal::match_nearest_vertices()`: each original vertex claims its
+/// nearest suspect vertex, found by index in a k-d tree, within `neighborhood_match_fraction`
+/// of its mean edge length; a suspect vertex claimed twice goes to the closer claim);
+/// confirmation (`internal::confirm_loose_matches()`: a claim beyond `match_fraction` stands
+/// only when the neighbourhoods agree: same degree, three quarters of the suspect vertex's
+/// neighbours claimed by the original vertex's neighbours; this keeps noisy copies of a vertex
+/// and rejects the relocated vertex of a full-edge collapse); projection
+/// (`internal::project_unmatched()`: the rest go to their nearest point on the suspect, or are
+/// missing beyond `missing_edges` mean edge lengths); relaxation
+/// (`internal::relax_projected()`: the projected vertices minimise
+/// Σ |N_i (x_i − c_i)|² + c_d Σ_edges |(x_i − x_j) − (o_i − o_j)|², with
+/// N = n nᵀ + t (I − n nᵀ), c_d = `deformation_weight`, t = `tangential_weight`).
+///
+/// \tparam TriangleMesh a model of `FaceListGraph` (both meshes)
+/// \param np_original optional named parameters of the original and of the algorithm:
+/// | name | description | default |
+/// |---|---|---|
+/// | `vertex_point_map` | the original's points | `get_const_property_map(CGAL::vertex_point, original)` |
+/// | `match_fraction` | a claim closer than this fraction of the original vertex's mean edge length is matched outright | 0.1 |
+/// | `neighborhood_match_fraction` | a claim up to this fraction is matched when the neighbourhoods agree | 0.5 |
+/// | `missing_edges` | an unmatched vertex farther than this many mean edge lengths from the suspect is missing | 2 |
+/// | `deformation_weight` | c_d, the spring weight against the data term (the paper's 1e-3 pins vertices to their projections, which lack the tangential part of the mark) | 100 |
+/// | `tangential_weight` | t, the weight of the tangential offset from the nearest point relative to the normal one | 0.01 |
+/// | `projection_rounds` | rounds of nearest points and solve | 1 |
+/// | `cg_iterations` | conjugate-gradient iterations at most per round | 500 |
+/// \param np_suspect optional named parameters of the suspect:
+/// | name | description | default |
+/// |---|---|---|
+/// | `vertex_point_map` | the suspect's points (same point type as the original's) | `get_const_property_map(CGAL::vertex_point, suspect)` |
+/// \throws Invalid_mesh_error for an original the library cannot take (see
+///   `internal::check_input_mesh()`), a suspect with no faces, or non-finite coordinates
+template <typename TriangleMesh, typename NamedParametersOriginal = CGAL::parameters::Default_named_parameters,
+          typename NamedParametersSuspect = CGAL::parameters::Default_named_parameters>
 auto resample_onto_original(const TriangleMesh& original, const TriangleMesh& suspect,
-                            const Resampling_options& o = Resampling_options())
+                            const NamedParametersOriginal& np_original = CGAL::parameters::default_values(),
+                            const NamedParametersSuspect& np_suspect = CGAL::parameters::default_values())
 {
-  using Point = typename boost::property_traits<
-      typename boost::property_map<TriangleMesh, CGAL::vertex_point_t>::const_type>::value_type;
-  using K = typename CGAL::Kernel_traits<Point>::Kernel;
-  using Primitive = CGAL::AABB_face_graph_triangle_primitive<TriangleMesh>;
-  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
-  using Search_traits = CGAL::Search_traits_3<K>;
-  using Search = CGAL::Orthogonal_k_neighbor_search<Search_traits>;
-
   internal::check_input_mesh(original);
   if (faces(suspect).first == faces(suspect).second) throw Invalid_mesh_error("cgal_wm: the suspect has no faces");
+  const internal::Resampling_settings o = internal::resampling_settings(np_original);
+  const auto [vpm_original, vpm_suspect] =
+      internal::checked_point_maps(original, np_original, "the original", suspect, np_suspect, "the suspect");
+  using Vpm_suspect = std::remove_const_t<decltype(vpm_suspect)>;
+  using Point = typename boost::property_traits<std::remove_const_t<decltype(vpm_original)>>::value_type;
   const auto vim = internal::make_vertex_indices(original);
-  std::vector<Point> po;
-  for (auto v : vertices(original)) po.push_back(get(CGAL::vertex_point, original, v));
-  std::vector<Point> ps;
-  for (auto v : vertices(suspect)) ps.push_back(get(CGAL::vertex_point, suspect, v));
-  const std::size_t n = po.size();
+  const std::vector<Point> po = internal::point_vector(original, vpm_original);
+  const std::vector<Point> ps = internal::point_vector(suspect, vpm_suspect);
+  const internal::Edge_lengths L = internal::edge_lengths(original, vim, po);
 
-  // mean incident edge length per original vertex, mean edge length, edges
-  std::vector<double> mean_incident(n, 0.);
-  std::vector<int> degree(n, 0);
-  std::vector<std::pair<std::size_t, std::size_t>> edge_list;
-  double mean_edge = 0.;
-  for (auto e : edges(original)) {
-    const std::size_t a = get(vim, source(e, original)), b = get(vim, target(e, original));
-    const double l = std::sqrt(CGAL::to_double(CGAL::squared_distance(po[a], po[b])));
-    mean_incident[a] += l;
-    mean_incident[b] += l;
-    ++degree[a];
-    ++degree[b];
-    edge_list.emplace_back(a, b);
-    mean_edge += l;
-  }
-  mean_edge /= double(std::max<std::size_t>(1, edge_list.size()));
-  for (std::size_t i = 0; i < n; ++i) mean_incident[i] /= double(std::max(1, degree[i]));
+  internal::Vertex_matches m =
+      internal::match_nearest_vertices(po, ps, L, std::max(o.match_fraction, o.neighborhood_match_fraction));
+  if (o.neighborhood_match_fraction > o.match_fraction)
+    internal::confirm_loose_matches(m, internal::one_rings(original, vim),
+                                    internal::one_rings(suspect, internal::make_vertex_indices(suspect)), L,
+                                    o.match_fraction);
 
-  // nearest suspect vertex of every original vertex; a suspect vertex claimed by several
-  // original vertices goes to the closest claim
-  typename Search::Tree suspect_tree(ps.begin(), ps.end());
-  std::map<std::pair<double, std::pair<double, double>>, std::size_t> index_of_point;
-  for (std::size_t k = 0; k < ps.size(); ++k)
-    index_of_point[{CGAL::to_double(ps[k].x()), {CGAL::to_double(ps[k].y()), CGAL::to_double(ps[k].z())}}] = k;
-  const double reach = std::max(o.match_fraction, o.neighborhood_match_fraction);
-  std::vector<std::size_t> claim(n, std::size_t(-1));
-  std::vector<double> claim_distance(n, 0.);
-  std::vector<std::size_t> owner(ps.size(), std::size_t(-1));
-  for (std::size_t i = 0; i < n; ++i) {
-    Search s(suspect_tree, po[i], 1);
-    const Point q = s.begin()->first;
-    const double d = std::sqrt(CGAL::to_double(CGAL::squared_distance(q, po[i])));
-    if (!(d < reach * mean_incident[i])) continue;
-    const std::size_t k = index_of_point[{CGAL::to_double(q.x()), {CGAL::to_double(q.y()), CGAL::to_double(q.z())}}];
-    if (owner[k] != std::size_t(-1) && claim_distance[owner[k]] <= d) continue;
-    if (owner[k] != std::size_t(-1)) claim[owner[k]] = std::size_t(-1);
-    owner[k] = i;
-    claim[i] = k;
-    claim_distance[i] = d;
-  }
-  // the looser pairs must be confirmed by their neighbourhoods (decided on the tentative
-  // claims, then dropped together)
-  if (o.neighborhood_match_fraction > o.match_fraction) {
-    std::vector<std::vector<std::size_t>> around_original(n), around_suspect(ps.size());
-    for (const auto& [a, b] : edge_list) {
-      around_original[a].push_back(b);
-      around_original[b].push_back(a);
-    }
-    const auto sim = internal::make_vertex_indices(suspect);
-    for (auto e : edges(suspect)) {
-      const std::size_t a = get(sim, source(e, suspect)), b = get(sim, target(e, suspect));
-      around_suspect[a].push_back(b);
-      around_suspect[b].push_back(a);
-    }
-    std::vector<std::size_t> dropped;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (claim[i] == std::size_t(-1) || claim_distance[i] < o.match_fraction * mean_incident[i]) continue;
-      const auto& ring = around_original[i];
-      std::size_t agree = 0;
-      for (std::size_t k2 : around_suspect[claim[i]])
-        agree += owner[k2] != std::size_t(-1) && std::find(ring.begin(), ring.end(), owner[k2]) != ring.end();
-      if (around_suspect[claim[i]].size() != ring.size() || 4 * agree < 3 * ring.size()) dropped.push_back(i);
-    }
-    for (std::size_t i : dropped) {
-      owner[claim[i]] = std::size_t(-1);
-      claim[i] = std::size_t(-1);
-    }
-  }
-
-  Tree surface(faces(suspect).first, faces(suspect).second, suspect);
+  internal::Face_tree<TriangleMesh, Vpm_suspect> surface(faces(suspect).first, faces(suspect).second, suspect,
+                                                         vpm_suspect);
   surface.accelerate_distance_queries();
-
   Resampling_result<Point> r;
-  r.positions = po;
-  r.missing.assign(n, 0);
-  std::vector<char> fixed(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (claim[i] != std::size_t(-1)) {
-      r.positions[i] = ps[claim[i]];
-      fixed[i] = 1;
-      ++r.matched;
-      continue;
-    }
-    const Point c = surface.closest_point(po[i]);
-    if (std::sqrt(CGAL::to_double(CGAL::squared_distance(c, po[i]))) > o.missing_edges * mean_edge) {
-      r.missing[i] = 1;
-      fixed[i] = 1;
-      ++r.missing_count;
-      continue;
-    }
-    r.positions[i] = c;
-    ++r.projected;
-  }
-  if (r.projected == 0) return r;
-
-  // Minimise  sum_i |N_i (x_i - c_i)|^2 + c_d * sum_edges |(x_i - x_j) - (o_i - o_j)|^2  over the
-  // projected vertices x_i, the others held fixed, where c_i is the nearest point of the suspect
-  // to x_i and N_i = n n^T + t (I - n n^T) weighs the distance along the suspect's normal n
-  // fully and the tangential offset by t: the distance to the surface is linearised as a
-  // distance to its tangent plane, so the springs (rest vectors from the original) carry the
-  // matched vertices' tangential displacement to their projected neighbours. One 3m x 3m SPD
-  // system per round, solved by CG; the nearest points are recomputed between rounds.
-  std::vector<std::ptrdiff_t> slot(n, -1);
-  std::size_t m = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (!fixed[i]) slot[i] = std::ptrdiff_t(m++);
-  const double cd = o.deformation_weight, t = o.tangential_weight;
-  const Eigen::Index size = Eigen::Index(3 * m);
-  Eigen::VectorXd x(size);
-  for (std::size_t i = 0; i < n; ++i)
-    if (slot[i] >= 0)
-      for (int c = 0; c < 3; ++c) x[3 * slot[i] + c] = CGAL::to_double(r.positions[i][c]);
-  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-  cg.setMaxIterations(o.cg_iterations);
-  cg.setTolerance(1e-10);
-  for (int round = 0; round < std::max(1, o.projection_rounds); ++round) {
-    std::vector<Eigen::Triplet<double>> trip;
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(size);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (slot[i] < 0) continue;
-      const Point xi(x[3 * slot[i]], x[3 * slot[i] + 1], x[3 * slot[i] + 2]);
-      const auto hit = surface.closest_point_and_primitive(xi);
-      const auto h = halfedge(hit.second, suspect);
-      const Point& p0 = get(CGAL::vertex_point, suspect, source(h, suspect));
-      const Point& p1 = get(CGAL::vertex_point, suspect, target(h, suspect));
-      const Point& p2 = get(CGAL::vertex_point, suspect, target(next(h, suspect), suspect));
-      const auto fn = CGAL::cross_product(p1 - p0, p2 - p0);
-      Eigen::Vector3d nrm(CGAL::to_double(fn.x()), CGAL::to_double(fn.y()), CGAL::to_double(fn.z()));
-      const double len = nrm.norm();
-      Eigen::Matrix3d N = Eigen::Matrix3d::Identity();
-      if (len > 0.) {
-        nrm /= len;
-        N = nrm * nrm.transpose() + t * (Eigen::Matrix3d::Identity() - nrm * nrm.transpose());
-      }
-      const Eigen::Vector3d ci(CGAL::to_double(hit.first.x()), CGAL::to_double(hit.first.y()),
-                               CGAL::to_double(hit.first.z()));
-      const Eigen::Vector3d b = N * ci;
-      for (int u = 0; u < 3; ++u) {
-        rhs[3 * slot[i] + u] += b[u];
-        for (int v = 0; v < 3; ++v)
-          if (N(u, v) != 0.) trip.emplace_back(3 * slot[i] + u, 3 * slot[i] + v, N(u, v));
-      }
-    }
-    for (const auto& [a, b] : edge_list) {
-      for (const auto& [i, j] : {std::make_pair(a, b), std::make_pair(b, a)}) {
-        if (slot[i] < 0) continue;
-        for (int c = 0; c < 3; ++c) {
-          trip.emplace_back(3 * slot[i] + c, 3 * slot[i] + c, cd);
-          rhs[3 * slot[i] + c] += cd * (CGAL::to_double(po[i][c]) - CGAL::to_double(po[j][c]));
-          if (slot[j] >= 0) trip.emplace_back(3 * slot[i] + c, 3 * slot[j] + c, -cd);
-          else rhs[3 * slot[i] + c] += cd * CGAL::to_double(r.positions[j][c]);
-        }
-      }
-    }
-    Eigen::SparseMatrix<double> A(size, size);
-    A.setFromTriplets(trip.begin(), trip.end());
-    cg.compute(A);
-    x = cg.solveWithGuess(rhs, x);
-  }
-  for (std::size_t i = 0; i < n; ++i)
-    if (slot[i] >= 0) r.positions[i] = Point(x[3 * slot[i]], x[3 * slot[i] + 1], x[3 * slot[i] + 2]);
+  std::vector<char> fixed;
+  if (internal::project_unmatched(po, ps, m, surface, o.missing_edges * L.mean, r, fixed) > 0)
+    internal::relax_projected(po, L, fixed, surface, suspect, vpm_suspect, o, r.positions);
   return r;
 }
 

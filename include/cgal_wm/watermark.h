@@ -152,26 +152,11 @@ struct Copy_detection_options {
   double in_frame_distance = 0.01;
   /// Resample a suspect whose connectivity differs from the original's. Default true.
   bool resampling = true;
-  Registration_options registration_options;
-  Resampling_options resampling_options;
+  /// Fraction of the vertex pairs left out of the similarity fit of a suspect with the
+  /// original's connectivity (see `fit_similarity_trimmed()`). Default
+  /// `registration_defaults.final_trim`. Registration and resampling run with their defaults.
+  double correspondence_trim = registration_defaults.final_trim;
 };
-
-namespace internal {
-
-template <typename P>
-double rms_displacement(const std::vector<P>& a, const std::vector<P>& b, double diagonal, double* max_out = nullptr)
-{
-  double s = 0., m = 0.;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const double d2 = CGAL::to_double(CGAL::squared_distance(a[i], b[i]));
-    s += d2;
-    m = std::max(m, d2);
-  }
-  if (max_out) *max_out = std::sqrt(m) / diagonal;
-  return std::sqrt(s / double(std::max<std::size_t>(1, a.size()))) / diagonal;
-}
-
-} // namespace internal
 
 template <typename Kernel>
 class Watermark_detector;
@@ -815,29 +800,11 @@ public:
         for (const auto& p : get_positions(work)) xs.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
         for (const auto& p : pyramid_->original_positions())
           ys.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
-        d.transform = internal::fit_similarity(xs, ys);
-        const std::size_t keep = std::max<std::size_t>(
-            3, std::size_t(double(xs.size()) * (1. - std::clamp(o.registration_options.final_trim, 0., 0.9))));
-        std::vector<std::pair<double, std::size_t>> order(xs.size());
-        std::vector<Eigen::Vector3d> kx, ky;
-        double sum = 0.;
-        for (int round = 0; round <= 5; ++round) {
-          for (std::size_t i = 0; i < xs.size(); ++i) order[i] = {(d.transform(xs[i]) - ys[i]).squaredNorm(), i};
-          std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(keep - 1), order.end());
-          sum = 0.;
-          for (std::size_t k = 0; k < keep; ++k) sum += order[k].first;
-          if (round == 5) break;
-          kx.clear();
-          ky.clear();
-          for (std::size_t k = 0; k < keep; ++k) {
-            kx.push_back(xs[order[k].second]);
-            ky.push_back(ys[order[k].second]);
-          }
-          d.transform = internal::fit_similarity(kx, ky);
-        }
-        d.registration_residual = std::sqrt(sum / double(keep)) / record_.diagonal;
+        const auto fit = fit_similarity_trimmed(xs, ys, std::clamp(o.correspondence_trim, 0., 0.9));
+        d.transform = fit.transform;
+        d.registration_residual = fit.rms / record_.diagonal;
       } else {
-        const auto reg = register_suspect(original, work, o.registration_options);
+        const auto reg = register_suspect(original, work);
         d.transform = reg.transform;
         d.registration_residual = reg.residual;
       }
@@ -851,7 +818,7 @@ public:
     if (same) {
       for (const auto& p : get_positions(work)) pos.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
     } else {
-      const auto rs = resample_onto_original(original, work, o.resampling_options);
+      const auto rs = resample_onto_original(original, work);
       for (const auto& p : rs.positions) pos.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
       missing = rs.missing;
       d.matched = rs.matched;

@@ -13,6 +13,9 @@ set(CGAL_WM_TEST_SOURCES
   test_payload.cpp
   test_watermark.cpp
   test_registration.cpp
+  test_resampling.cpp
+  test_metrics.cpp
+  test_similarity.cpp
 )
 
 add_executable(cgal_wm_tests ${CGAL_WM_TEST_SOURCES})
@@ -22,8 +25,10 @@ target_compile_definitions(cgal_wm_tests PRIVATE
   CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")
 cgal_wm_enable_warnings(cgal_wm_tests)
 
-# One ctest entry per TEST_CASE.
-catch_discover_tests(cgal_wm_tests)
+# One ctest entry per TEST_CASE. The sweeps over all six shared meshes ([sweep]) carry the
+# ctest label "sweep": `ctest -LE sweep` is the quick unit run, plain `ctest` (CI) runs both.
+catch_discover_tests(cgal_wm_tests TEST_SPEC "~[sweep]")
+catch_discover_tests(cgal_wm_tests TEST_SPEC "[sweep]" PROPERTIES LABELS sweep)
 
 # The contract of the cgal_wm command (exit statuses, refusals, JSON keys).
 if(CGAL_WM_BUILD_EXAMPLES)

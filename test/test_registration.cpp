@@ -1,6 +1,8 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
-// Registration (docs/algorithm.md §8): exact copies under random similarities are recovered.
+// Registration (docs/algorithm.md §8): pinned results, exact copies under random similarities
+// and cropped copies recovered, named parameters, bad input. The six-mesh sweeps carry [sweep].
 
+#include "geometry_cases.h"
 #include "test_util.h"
 
 #include <cgal_wm/attacks.h>
@@ -10,6 +12,7 @@
 #include <CGAL/Polygon_mesh_processing/clip.h>
 
 #include <array>
+#include <limits>
 #include <set>
 #include <tuple>
 
@@ -30,35 +33,60 @@ Mesh transformed(const Mesh& m, const cgal_wm::Similarity& s)
   return out;
 }
 
-} // namespace
-
-TEST_CASE("an exact copy under a random similarity is recovered to 1e-6", "[registration]")
+void check_recovers_random_similarities(const std::string& name)
 {
   cgal_wm::Keyed_generator g(std::uint64_t(42));
-  for (const std::string name : {"head", "elephant", "fandisk", "camel"}) {
-    const Mesh m = test::load(name);
-    const double diag = test::diagonal(m);
-    for (int trial = 0; trial < 3; ++trial) {
-      const auto s = cgal_wm::random_similarity(g.next(), 20. * diag);
-      const Mesh suspect = transformed(m, s);
-      const auto r = cgal_wm::register_suspect(m, suspect);
-      double worst = 0.;
-      for (auto v : vertices(m)) {
-        const Point& q = suspect.point(v);
-        const Eigen::Vector3d back = r.transform(Eigen::Vector3d(q.x(), q.y(), q.z()));
-        const Point& p = m.point(v);
-        worst = std::max(worst, (back - Eigen::Vector3d(p.x(), p.y(), p.z())).norm());
-      }
-      INFO(name << " trial " << trial << ": scale " << s.scale << ", recovered scale " << 1. / r.transform.scale
-                << ", worst vertex error " << worst / diag << " of the diagonal, residual " << r.residual);
-      CHECK(worst <= 1e-6 * diag);
-      CHECK(r.residual <= 1e-6);
-      CHECK(r.transform.scale * s.scale == Approx(1.).epsilon(1e-6));
-    }
+  const Mesh m = test::load(name);
+  const double diag = test::diagonal(m);
+  for (int trial = 0; trial < 3; ++trial) {
+    const auto s = cgal_wm::random_similarity(g.next(), 20. * diag);
+    const Mesh suspect = transformed(m, s);
+    const auto r = cgal_wm::register_suspect(m, suspect);
+    const double worst = test_geometry::worst_return_error(r.transform, suspect, s);
+    INFO(name << " trial " << trial << ": scale " << s.scale << ", recovered scale " << 1. / r.transform.scale
+              << ", worst vertex error " << worst / diag << " of the diagonal, residual " << r.residual);
+    CHECK(worst <= 1e-6 * diag);
+    CHECK(r.residual <= 1e-6);
+    CHECK(r.transform.scale * s.scale == Approx(1.).epsilon(1e-6));
   }
 }
 
-TEST_CASE("registration of a copy with a quarter cropped away stays accurate", "[registration]")
+} // namespace
+
+TEST_CASE("the registration of a fixed cropped, moved copy is pinned bit for bit", "[registration][pinned]")
+{
+  // Reference hashes of (rotation, translation, scale, residual, iterations), recorded from the
+  // implementation before it was split into stages.
+  for (const auto& [name, expected] : {std::make_pair("head", std::uint64_t(0x4a61a0a372282eceULL)),
+                                     std::make_pair("elephant", std::uint64_t(0xe109f15a40ce2ed6ULL))}) {
+    const Mesh m = test::load(name);
+    const double diag = test::diagonal(m);
+    const Mesh suspect = test_geometry::cropped_moved(m, diag);
+    const auto r = cgal_wm::register_suspect(m, suspect);
+    std::vector<double> v(r.transform.rotation.data(), r.transform.rotation.data() + 9);
+    for (int i = 0; i < 3; ++i) v.push_back(r.transform.translation[i]);
+    v.insert(v.end(), {r.transform.scale, r.residual, double(r.iterations)});
+    // every suspect vertex comes back to where the crop left it
+    const double worst = test_geometry::worst_return_error(r.transform, suspect, test_geometry::fixed_similarity(diag));
+    INFO(name << ": hash 0x" << std::hex << test_geometry::hash_doubles(v) << std::dec << ", " << r.iterations
+              << " iterations, residual " << r.residual << ", worst vertex error " << worst / diag);
+    CHECK(test_geometry::hash_doubles(v) == expected);
+    CHECK(r.residual <= 1e-6);
+    CHECK(worst <= 1e-6 * diag);
+  }
+}
+
+TEST_CASE("an exact copy under a random similarity is recovered to 1e-6", "[registration]")
+{
+  for (const std::string name : {"head", "elephant"}) check_recovers_random_similarities(name);
+}
+
+TEST_CASE("sweep: an exact copy under a random similarity is recovered to 1e-6", "[registration][sweep]")
+{
+  for (const std::string name : {"fandisk", "camel", "bunny00", "refined_elephant"}) check_recovers_random_similarities(name);
+}
+
+TEST_CASE("sweep: registration of a copy with a quarter cropped away stays accurate", "[registration][sweep]")
 {
   cgal_wm::Keyed_generator g(std::uint64_t(7));
   for (const std::string name : {"elephant", "camel"}) {
@@ -74,22 +102,58 @@ TEST_CASE("registration of a copy with a quarter cropped away stays accurate", "
     const Mesh suspect = transformed(cropped, s);
     const auto r = cgal_wm::register_suspect(m, suspect);
     // every suspect vertex lies on the original again
-    double worst = 0.;
-    for (auto v : vertices(suspect)) {
-      const Point& q = suspect.point(v);
-      const Eigen::Vector3d back = r.transform(Eigen::Vector3d(q.x(), q.y(), q.z()));
-      const Eigen::Vector3d expected = s.inverse()(Eigen::Vector3d(q.x(), q.y(), q.z()));
-      worst = std::max(worst, (back - expected).norm());
-    }
+    const double worst = test_geometry::worst_return_error(r.transform, suspect, s);
     INFO(name << ": worst error " << worst / diag << " of the diagonal, residual " << r.residual);
     CHECK(worst <= 1e-6 * diag);
   }
 }
 
+TEST_CASE("registration reads both meshes through their point maps and takes its options as named parameters",
+          "[registration]")
+{
+  const Mesh m = test::load("head");
+  const double diag = test::diagonal(m);
+  const auto s = cgal_wm::random_similarity(3, 5. * diag);
+  // the suspect is the original mesh itself, seen through a map of moved points
+  Mesh suspect = m;
+  auto moved = suspect.add_property_map<Mesh::Vertex_index, Point>("v:moved", Point(0., 0., 0.)).first;
+  for (auto v : suspect.vertices()) {
+    const Point& p = suspect.point(v);
+    const Eigen::Vector3d x = s(Eigen::Vector3d(p.x(), p.y(), p.z()));
+    moved[v] = Point(x.x(), x.y(), x.z());
+  }
+  const auto r = cgal_wm::register_suspect(m, suspect, CGAL::parameters::default_values(),
+                                           CGAL::parameters::vertex_point_map(moved));
+  CHECK(r.transform.scale * s.scale == Approx(1.).epsilon(1e-6));
+  CHECK(r.residual <= 1e-6);
+  // without refinement steps the result is the best trial, short of the exact fit
+  const auto coarse = cgal_wm::register_suspect(m, suspect, CGAL::parameters::number_of_iterations(0u),
+                                                CGAL::parameters::vertex_point_map(moved));
+  CHECK(coarse.iterations == 0);
+  CHECK(coarse.residual > r.residual);
+  // the original through a map too: both moved alike, the identity is the answer
+  const auto same = cgal_wm::register_suspect(suspect, suspect, CGAL::parameters::vertex_point_map(moved),
+                                              CGAL::parameters::vertex_point_map(moved));
+  CHECK(same.residual <= 1e-9);
+  CHECK(same.transform.scale == Approx(1.).epsilon(1e-9));
+}
+
+TEST_CASE("registration refuses empty, flat-to-nothing and non-finite meshes", "[registration]")
+{
+  const Mesh m = test::load("head");
+  Mesh empty, collapsed = m, broken = m;
+  for (auto v : collapsed.vertices()) collapsed.point(v) = Point(1., 1., 1.);
+  broken.point(*broken.vertices().begin()) = Point(std::numeric_limits<double>::quiet_NaN(), 0., 0.);
+  CHECK_THROWS_AS(cgal_wm::register_suspect(m, empty), cgal_wm::Invalid_mesh_error);
+  CHECK_THROWS_AS(cgal_wm::register_suspect(m, collapsed), cgal_wm::Invalid_mesh_error);
+  CHECK_THROWS_AS(cgal_wm::register_suspect(m, broken), cgal_wm::Invalid_mesh_error);
+  CHECK_THROWS_AS(cgal_wm::register_suspect(broken, m), cgal_wm::Invalid_mesh_error);
+}
+
 #include <cgal_wm/resampling.h>
 #include <cgal_wm/watermark.h>
 
-TEST_CASE("attacked copies are registered, resampled and detected", "[registration][resampling]")
+TEST_CASE("sweep: attacked copies are registered, resampled and detected", "[registration][resampling][sweep]")
 {
   // The issue's musts on the four small shared meshes, with the default options: reorder and
   // similarity keep the unattacked correlation; a quarter cropped from any side (with a
@@ -111,7 +175,7 @@ TEST_CASE("attacked copies are registered, resampled and detected", "[registrati
       INFO(name << " reorder: correlation " << r.correlation << ", matched " << r.matched << ", projected "
                 << r.projected);
       CHECK(r.resampled);
-      CHECK(double(r.matched) >= 0.99 * double(num_vertices(m))); // coincident vertices may swap
+      CHECK(r.matched == num_vertices(m));
       CHECK(r.correlation >= 0.99);
       CHECK(r.erased == 0);
     }
@@ -144,7 +208,8 @@ TEST_CASE("attacked copies are registered, resampled and detected", "[registrati
       CHECK(r.registered);
       // the registration error stays well below the marks it must preserve
       CHECK(worst <= 0.5 * marked.record.rms * diag);
-      CHECK(r.detected == in_frame.detected);
+      CHECK(in_frame.detected);
+      CHECK(r.detected);
     }
     for (int axis = 0; axis < 3; ++axis)
       for (const bool from_max : {false, true}) {
@@ -236,17 +301,7 @@ TEST_CASE("attacks keep meshes valid and do what they say", "[attacks]")
     // a flat regular grid with its border held by symmetry is a fixed point: use the flat
     // interior of a subdivided square (all neighbours average to the vertex itself)
     Mesh grid;
-    const int n = 6;
-    std::vector<Mesh::Vertex_index> id;
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) id.push_back(grid.add_vertex(Point(i, j, 0.)));
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const auto v00 = id[j * (n + 1) + i], v10 = id[j * (n + 1) + i + 1], v01 = id[(j + 1) * (n + 1) + i],
-                   v11 = id[(j + 1) * (n + 1) + i + 1];
-        grid.add_face(v00, v10, v11);
-        grid.add_face(v00, v11, v01);
-      }
+    test_geometry::add_grid(grid, 6, 0., 0.);
     cgal_wm::laplacian_smooth(grid, 0.3, 5);
     for (auto v : grid.vertices()) CHECK(grid.point(v).z() == 0.);
     CHECK_THROWS_AS(cgal_wm::laplacian_smooth(grid, 1.5, 1), cgal_wm::Error);

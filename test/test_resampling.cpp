@@ -93,18 +93,23 @@ TEST_CASE("resampling reads the suspect through its point map and takes its opti
 {
   const Mesh m = test::load("head");
   const Mesh s = test_geometry::noisy_simplified(m, 0.);
-  // the suspect's points through a map that shifts them by a tenth of the diagonal along x:
-  // with missing_edges(0) every vertex not matched is missing
-  Mesh shifted = s;
+  // the suspect's points through a map that shifts them by a tenth of the diagonal along x
+  // give what the mesh with those points gives, and not what the unshifted one gives
+  Mesh shifted = s, moved = s;
   const double diag = test::diagonal(m);
   auto pm = shifted.add_property_map<Mesh::Vertex_index, test::Point>("v:shifted", test::Point(0., 0., 0.)).first;
-  for (auto v : shifted.vertices()) pm[v] = shifted.point(v) + K::Vector_3(0.1 * diag, 0., 0.);
+  for (auto v : shifted.vertices()) {
+    pm[v] = shifted.point(v) + K::Vector_3(0.1 * diag, 0., 0.);
+    moved.point(v) = pm[v];
+  }
   const auto plain = cgal_wm::resample_onto_original(m, s);
-  const auto far = cgal_wm::resample_onto_original(m, shifted, CGAL::parameters::default_values(),
-                                                   CGAL::parameters::vertex_point_map(pm));
-  CHECK(plain.matched > m.number_of_vertices() / 4);
-  CHECK(far.matched == 0);
-  CHECK(far.missing_count > 0);
+  const auto via_map = cgal_wm::resample_onto_original(m, shifted, CGAL::parameters::default_values(),
+                                                       CGAL::parameters::vertex_point_map(pm));
+  const auto direct = cgal_wm::resample_onto_original(m, moved);
+  CHECK(via_map.positions == direct.positions);
+  CHECK(via_map.missing == direct.missing);
+  CHECK(direct.matched < plain.matched);
+  CHECK(direct.missing_count > plain.missing_count);
   const auto strict = cgal_wm::resample_onto_original(m, s, cgal_wm::parameters::missing_edges(0.));
   CHECK(strict.matched == plain.matched);
   CHECK(strict.projected + strict.missing_count == plain.projected + plain.missing_count);

@@ -74,7 +74,7 @@ TEST_CASE("the scale of a fit is clamped to the range asked for", "[similarity]"
   CHECK((fit.rotation - s.rotation).norm() < 1e-9);
 }
 
-TEST_CASE("the trimmed fit ignores the farthest pairs; the plain fit does not", "[similarity]")
+TEST_CASE("the trimmed fit ignores the farthest pairs, which pull the plain fit", "[similarity]")
 {
   const auto xs = vertex_points(test::load("head"));
   const cgal_wm::Similarity s = cgal_wm::random_similarity(9, 10.);

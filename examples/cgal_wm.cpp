@@ -3,6 +3,8 @@
 // cgal_wm: the command-line tool. It parses arguments, calls the library and prints; every
 // algorithm lives in include/cgal_wm. Run `cgal_wm --help` or `cgal_wm VERB --help`.
 
+#include "attack_command.h"
+
 #include <cgal_wm/attacks.h>
 #include <cgal_wm/io.h>
 #include <cgal_wm/metrics.h>
@@ -285,86 +287,6 @@ int cmd_detect(const std::vector<std::string>& args)
   return d.detected ? 0 : 1;
 }
 
-int cmd_attack(const std::vector<std::string>& args)
-{
-  const std::string usage =
-      "cgal_wm attack INPUT OUTPUT [--noise A] [--relax N] [--smooth N [--lambda L]] [--simplify F [--lindstrom-turk]]\n"
-      "               [--crop SIDE [--crop-fraction F]] [--reorder] [--similarity] [--seed S] [--json]";
-  po::options_description o("attack options (applied in this order: noise, relaxation, smoothing, simplification, "
-                            "cropping, reordering, similarity)");
-  o.add_options()("input", po::value<std::string>()->required(), "the mesh to attack")(
-      "output", po::value<std::string>()->required(), "the attacked mesh to write")(
-      "noise", po::value<double>()->default_value(0.), "uniform noise amplitude, fraction of the largest side")(
-      "relax", po::value<unsigned>()->default_value(0), "Guskov relaxation steps on all vertices")(
-      "smooth", po::value<unsigned>()->default_value(0), "uniform Laplacian smoothing steps")(
-      "lambda", po::value<double>()->default_value(0.5), "step of the Laplacian smoothing, in [0, 1]")(
-      "simplify", po::value<double>()->default_value(1.), "keep this fraction of the vertices (QEM edge collapses)")(
-      "lindstrom-turk", "simplify with full-edge collapses to Lindstrom-Turk points (default: half-edge collapses)")(
-      "crop", po::value<std::string>(), "remove a slab of the bounding box: x-, x+, y-, y+, z- or z+")(
-      "crop-fraction", po::value<double>()->default_value(0.25), "fraction of the box extent cropped")(
-      "reorder", "store the vertices in a random order")(
-      "similarity", "apply a random rotation, uniform scale (0.1 to 10) and translation")(
-      "seed", po::value<std::uint64_t>()->default_value(1), "seed of the noise, reordering and similarity")(
-      "json", "print one JSON object on stdout");
-  po::positional_options_description pos;
-  pos.add("input", 1).add("output", 1);
-  const auto vm = parse("attack", args, o, pos, usage);
-  const std::string input = vm["input"].as<std::string>(), output = vm["output"].as<std::string>();
-  if (same_file(input, output)) throw Usage_error("attack: OUTPUT is the INPUT; refusing to overwrite it");
-  const double noise = vm["noise"].as<double>(), lambda = vm["lambda"].as<double>(),
-               keep = vm["simplify"].as<double>(), crop_fraction = vm["crop-fraction"].as<double>();
-  const std::uint64_t seed = vm["seed"].as<std::uint64_t>();
-  if (noise < 0.) throw Usage_error("attack: --noise must not be negative");
-  if (!(lambda >= 0. && lambda <= 1.)) throw Usage_error("attack: --lambda must be in [0, 1]");
-  if (!(keep > 0. && keep <= 1.)) throw Usage_error("attack: --simplify must be in (0, 1]");
-  if (!(crop_fraction > 0. && crop_fraction < 1.)) throw Usage_error("attack: --crop-fraction must be in (0, 1)");
-  int crop_axis = -1;
-  bool crop_max = false;
-  if (vm.count("crop")) {
-    const std::string side = vm["crop"].as<std::string>();
-    if (side.size() != 2 || side[0] < 'x' || side[0] > 'z' || (side[1] != '+' && side[1] != '-'))
-      throw Usage_error("attack: --crop takes x-, x+, y-, y+, z- or z+, got '" + side + "'");
-    crop_axis = side[0] - 'x';
-    crop_max = side[1] == '+';
-  }
-  Mesh m = read_mesh(input);
-  const Mesh before = m;
-  if (noise > 0.) cgal_wm::add_uniform_noise(m, noise, seed);
-  if (const unsigned n = vm["relax"].as<unsigned>()) cgal_wm::relax_mesh(m, CGAL::parameters::number_of_iterations(n));
-  if (const unsigned n = vm["smooth"].as<unsigned>()) cgal_wm::laplacian_smooth(m, lambda, n);
-  if (keep < 1.)
-    cgal_wm::simplify(m, keep, vm.count("lindstrom-turk") ? cgal_wm::Simplification_placement::lindstrom_turk
-                                                          : cgal_wm::Simplification_placement::half_edge);
-  if (crop_axis >= 0) cgal_wm::crop(m, crop_axis, crop_fraction, crop_max);
-  m.collect_garbage();
-  if (m.number_of_faces() == 0) throw cgal_wm::Error("attack: nothing is left of the mesh");
-  // the change is measured before the copy is moved, in the original's frame
-  const auto d = cgal_wm::surface_distance(before, m);
-  if (vm.count("reorder")) m = cgal_wm::reorder_vertices(m, seed);
-  if (vm.count("similarity"))
-    cgal_wm::apply_similarity(m, cgal_wm::random_similarity(seed, 10. * cgal_wm::bounding_box_diagonal(before)));
-  cgal_wm::write_mesh_atomically(output, m);
-  if (vm.count("json")) {
-    json j;
-    j["output"] = output;
-    j["noise"] = noise;
-    j["relax"] = vm["relax"].as<unsigned>();
-    j["smooth"] = vm["smooth"].as<unsigned>();
-    j["simplify"] = keep;
-    j["crop"] = vm.count("crop") ? vm["crop"].as<std::string>() : std::string();
-    j["reorder"] = vm.count("reorder") > 0;
-    j["similarity"] = vm.count("similarity") > 0;
-    j["vertices"] = m.number_of_vertices();
-    j["rms"] = d.rms;
-    j["max"] = d.max;
-    std::cout << j.dump() << std::endl;
-  } else {
-    std::cout << "wrote " << output << " (" << m.number_of_vertices() << " vertices): surface change RMS " << d.rms
-              << ", max " << d.max << " of the bounding-box diagonal\n";
-  }
-  return 0;
-}
-
 int cmd_info(const std::vector<std::string>& args)
 {
   const std::string usage = "cgal_wm info MESH [--json]";
@@ -414,7 +336,7 @@ int main(int argc, char** argv)
   const std::string top = "usage: cgal_wm VERB ...\n"
                           "  embed   ORIGINAL OUTPUT --key KEY [...]   mark a copy\n"
                           "  detect  ORIGINAL SUSPECT --key KEY --record FILE [...]   test a copy (exit 0 = detected)\n"
-                          "  attack  INPUT OUTPUT [--noise A] [--simplify F] ...  damage a copy (see attack --help)\n"
+                          "  attack  NAME INPUT OUTPUT [--PARAMETER V ...] [--seed S]   damage a copy (attack --list)\n"
                           "  info    MESH   describe a mesh\n"
                           "cgal_wm VERB --help for the options of a verb\n";
   if (argc < 2) {
@@ -427,7 +349,7 @@ int main(int argc, char** argv)
     if (verb == "embed") return cmd_embed(args);
     if (verb == "detect") return cmd_detect(args);
     if (verb == "info") return cmd_info(args);
-    if (verb == "attack") return cmd_attack(args);
+    if (verb == "attack") return cgal_wm_cli::attack_command(args);
     if (verb == "--help" || verb == "-h" || verb == "help") {
       std::cout << top;
       return 0;

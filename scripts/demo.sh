@@ -41,15 +41,18 @@ status=0
 "$tool" detect "$model" "$marked" --key "$key" --record "$marked.wmrec" || status=$?
 
 attacked="$out/$(basename "${model%.*}")_attacked.off"
-log "cgal_wm attack $marked $attacked --noise 0.001 (uniform noise, 0.1% of the largest side)"
-"$tool" attack "$marked" "$attacked" --noise 0.001 --seed 7
+log "cgal_wm attack noise $marked $attacked --amplitude 0.001 (uniform noise, 0.1% of the largest side)"
+"$tool" attack noise "$marked" "$attacked" --amplitude 0.001 --seed 7
 
 log "cgal_wm detect $model $attacked --key ... --record $marked.wmrec"
 "$tool" detect "$model" "$attacked" --key "$key" --record "$marked.wmrec" || status=$?
 
 decimated="$out/$(basename "${model%.*}")_decimated.off"
-log "cgal_wm attack $marked $decimated --simplify 0.5 --reorder --similarity (half the vertices, shuffled, moved)"
-"$tool" attack "$marked" "$decimated" --simplify 0.5 --reorder --similarity --seed 7
+log "cgal_wm attack simplify / reorder / similarity $marked $decimated (half the vertices, shuffled, moved)"
+"$tool" attack simplify "$marked" "$decimated" --keep 0.5
+"$tool" attack reorder "$decimated" "$decimated.shuffled.off" --seed 7
+"$tool" attack similarity "$decimated.shuffled.off" "$decimated" --seed 7
+rm -f "$decimated.shuffled.off"
 
 log "cgal_wm detect $model $decimated --key ... --record $marked.wmrec (registered and resampled automatically)"
 "$tool" detect "$model" "$decimated" --key "$key" --record "$marked.wmrec" || status=$?

@@ -4,9 +4,21 @@
 
 /// \file attacks.h
 /// Attacks a watermark has to survive, as library functions with explicit parameters and a
-/// seed, so that robustness figures can be reproduced. Single-resolution filtering is
-/// `relax_mesh()` (relaxation.h) and multiresolution filtering `scale_details()` (pyramid.h).
+/// seed, so that robustness figures can be reproduced; the umbrella of the attack headers:
+/// attacks/noise.h (the paper's and the benchmark's uniform noise, Gaussian noise, quantization), attacks/smoothing.h
+/// (Laplacian, Taubin, single- and multiresolution filtering and enhancement),
+/// attacks/remeshing.h (subdivision, isotropic remeshing, vertex clustering),
+/// attacks/cropping.h, attacks/conversion.h (OBJ, PLY, STL), attacks/remarking.h (a second
+/// owner's mark), attacks/soup.h (triangle soups) and attacks/registry.h (every attack by
+/// name, with its parameters). This header itself holds the vertex reorder, the random similarity, the axis crop and edge-collapse simplification.
 
+#include <cgal_wm/attacks/conversion.h>
+#include <cgal_wm/attacks/cropping.h>
+#include <cgal_wm/attacks/noise.h>
+#include <cgal_wm/attacks/remarking.h>
+#include <cgal_wm/attacks/remeshing.h>
+#include <cgal_wm/attacks/smoothing.h>
+#include <cgal_wm/attacks/soup.h>
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/collapse_policies.h>
 #include <cgal_wm/internal/indexed_mesh.h>
@@ -33,33 +45,6 @@
 namespace cgal_wm {
 
 /// \defgroup cgal_wm_attacks Attacks
-
-/// \ingroup cgal_wm_attacks
-/// Adds independent uniform noise in `[-amplitude, amplitude] * largest_side` to every
-/// coordinate of every vertex, where `largest_side` is the largest side of the mesh's
-/// bounding box (the paper's noise attack uses `amplitude = 0.0045`). The noise is drawn from
-/// `Keyed_generator(seed)`, vertex by vertex in the order of `vertices(tm)`, x then y then z.
-/// \param np optional named parameters: `vertex_point_map` (default: internal point map).
-template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
-void add_uniform_noise(TriangleMesh& tm, double amplitude, std::uint64_t seed,
-                       const NamedParameters& np = CGAL::parameters::default_values())
-{
-  using CGAL::parameters::choose_parameter;
-  using CGAL::parameters::get_parameter;
-  auto vpm = choose_parameter(get_parameter(np, CGAL::internal_np::vertex_point),
-                              get_property_map(CGAL::vertex_point, tm));
-  using Point = typename boost::property_traits<decltype(vpm)>::value_type;
-  CGAL::Bbox_3 bb;
-  for (auto v : vertices(tm)) bb += get(vpm, v).bbox();
-  const double a = amplitude * std::max({bb.xmax() - bb.xmin(), bb.ymax() - bb.ymin(), bb.zmax() - bb.zmin()});
-  Keyed_generator g(seed);
-  for (auto v : vertices(tm)) {
-    const Point p = get(vpm, v);
-    const double dx = a * (2. * g.uniform01() - 1.), dy = a * (2. * g.uniform01() - 1.),
-                 dz = a * (2. * g.uniform01() - 1.);
-    put(vpm, v, Point(CGAL::to_double(p.x()) + dx, CGAL::to_double(p.y()) + dy, CGAL::to_double(p.z()) + dz));
-  }
-}
 
 /// \ingroup cgal_wm_attacks
 /// A copy of `tm` whose vertices are stored in a random order (Fisher–Yates with
@@ -111,82 +96,16 @@ inline Similarity random_similarity(std::uint64_t seed, double translation = 1.,
 }
 
 /// \ingroup cgal_wm_attacks
-/// Removes the part of `tm` beyond a plane perpendicular to axis `axis` (0, 1, 2 for x, y, z)
-/// that cuts `fraction` of the bounding box's extent away from its `from_max` (or minimum)
-/// side: every face whose centroid lies beyond the plane is deleted, with the vertices left
-/// isolated, and vertices pinched between two remaining fans are split, so the result is a
-/// valid manifold mesh with a jagged open border along the cut. (The paper's cropping removes
-/// a quarter.) Faces are never cut, so this works on any input, including self-intersecting
-/// or very thin meshes.
-/// \tparam TriangleMesh a model of `MutableFaceGraph` with an internal point map
+/// `crop()` with the side given as an axis (0, 1, 2 for x, y, z) and `from_max`; see the
+/// typed `crop()` in attacks/cropping.h.
 /// \pre `0 <= axis <= 2` and `0 <= fraction <= 1`
+/// \throws Error otherwise.
 template <typename TriangleMesh>
 void crop(TriangleMesh& tm, int axis, double fraction, bool from_max)
 {
   if (axis < 0 || axis > 2 || !(fraction >= 0. && fraction <= 1.))
     throw Error("cgal_wm: crop() takes an axis in 0..2 and a fraction in [0, 1]");
-  using fd = typename boost::graph_traits<TriangleMesh>::face_descriptor;
-  const auto b = CGAL::Polygon_mesh_processing::bbox(tm);
-  const double lo = b.min(axis), hi = b.max(axis);
-  const double cut = from_max ? hi - fraction * (hi - lo) : lo + fraction * (hi - lo);
-  std::vector<fd> doomed;
-  for (auto f : faces(tm)) {
-    double c = 0.;
-    int k = 0;
-    for (auto v : CGAL::vertices_around_face(halfedge(f, tm), tm)) {
-      c += CGAL::to_double(get(CGAL::vertex_point, tm, v)[axis]);
-      ++k;
-    }
-    c /= double(k);
-    if (from_max ? c > cut : c < cut) doomed.push_back(f);
-  }
-  for (auto f : doomed) CGAL::Euler::remove_face(halfedge(f, tm), tm);
-  CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices(tm);
-}
-
-/// \ingroup cgal_wm_attacks
-/// Uniform ("umbrella") Laplacian smoothing: `iterations` simultaneous steps
-/// `p_i <- p_i + lambda * (mean of the neighbours of i - p_i)` on every vertex, border
-/// vertices included. It shrinks the mesh, unlike `relax_mesh()`, which follows the
-/// non-uniform relaxation of the pyramid. (Wang et al.'s benchmark uses `lambda = 0.1` with 5 to
-/// 50 iterations.)
-/// \tparam TriangleMesh a model of `FaceGraph` with an internal point map
-/// \pre `0 <= lambda <= 1`
-template <typename TriangleMesh>
-void laplacian_smooth(TriangleMesh& tm, double lambda, unsigned iterations)
-{
-  if (!(lambda >= 0. && lambda <= 1.)) throw Error("cgal_wm: laplacian_smooth() takes lambda in [0, 1]");
-  const auto vim = internal::make_vertex_indices(tm);
-  std::vector<std::array<double, 3>> p;
-  for (auto v : vertices(tm)) {
-    const auto& q = get(CGAL::vertex_point, tm, v);
-    p.push_back({{CGAL::to_double(q.x()), CGAL::to_double(q.y()), CGAL::to_double(q.z())}});
-  }
-  std::vector<std::pair<std::size_t, std::size_t>> edge_list;
-  for (auto e : edges(tm)) edge_list.emplace_back(get(vim, source(e, tm)), get(vim, target(e, tm)));
-  std::vector<int> degree(p.size(), 0);
-  for (const auto& [a, b] : edge_list) {
-    ++degree[a];
-    ++degree[b];
-  }
-  std::vector<std::array<double, 3>> sum(p.size());
-  for (unsigned it = 0; it < iterations; ++it) {
-    std::fill(sum.begin(), sum.end(), std::array<double, 3>{{0., 0., 0.}});
-    for (const auto& [a, b] : edge_list)
-      for (int c = 0; c < 3; ++c) {
-        sum[a][c] += p[b][c];
-        sum[b][c] += p[a][c];
-      }
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (degree[i] > 0)
-        for (int c = 0; c < 3; ++c) p[i][c] += lambda * (sum[i][c] / double(degree[i]) - p[i][c]);
-  }
-  using Point = typename boost::property_traits<
-      typename boost::property_map<TriangleMesh, CGAL::vertex_point_t>::type>::value_type;
-  for (auto v : vertices(tm)) {
-    const auto& q = p[get(vim, v)];
-    put(get(CGAL::vertex_point, tm), v, Point(q[0], q[1], q[2]));
-  }
+  crop(tm, Crop_side(2 * axis + (from_max ? 1 : 0)), fraction);
 }
 
 /// \ingroup cgal_wm_attacks
@@ -203,7 +122,12 @@ enum class Simplification_placement {
 /// \ingroup cgal_wm_attacks
 /// QEM simplification with CGAL's `edge_collapse()`, Lindstrom–Turk costs, until about `keep`
 /// of the edges (hence of the vertices) are left. The paper's "simplification A" is
-/// `simplify(tm, 0.125)` with the default half-edge placement.
+/// `simplify(tm, 0.125)` with the default half-edge placement; its "simplification B" (which
+/// merged near-coplanar faces, 23 % of the vertices left) is approximated by
+/// `simplify(tm, 0.23, Simplification_placement::lindstrom_turk)`, and Wang et al.'s
+/// benchmark removes 10 % to 90 % of the vertices with full-edge Lindstrom–Turk collapses
+/// (`keep` = 0.9 to 0.1). Deterministic.
+/// \throws Error unless `0 < keep <= 1`.
 /// \pre `0 < keep <= 1`
 template <typename TriangleMesh>
 void simplify(TriangleMesh& tm, double keep,

@@ -77,23 +77,27 @@ done
 s=$(status_of "$tool" info "$work/original.off" --json)
 check "info exits 0" test "$s" -eq 0
 check "info --json has vertices" grep -q '"vertices":' "$work/out"
-s=$(status_of "$tool" attack "$work/marked.off" "$work/attacked.off" --noise 0.001 --relax 2)
+s=$(status_of "$tool" attack noise "$work/marked.off" "$work/attacked.off" --amplitude 0.001)
 check "attack exits 0" test "$s" -eq 0
 s=$(status_of "$tool" detect "$work/original.off" "$work/attacked.off" --key k1 --record "$work/marked.off.wmrec")
 check "mildly attacked copy detected" test "$s" -eq 0
-s=$(status_of "$tool" attack "$work/marked.off" "$work/moved.off" --simplify 0.5 --reorder --similarity --seed 3 --json)
-check "attack --simplify --reorder --similarity exits 0" test "$s" -eq 0
+s=$(status_of "$tool" attack simplify "$work/marked.off" "$work/half.off" --keep 0.5)
+check "attack simplify exits 0" test "$s" -eq 0
+s=$(status_of "$tool" attack reorder "$work/half.off" "$work/shuffled.off" --seed 3)
+check "attack reorder exits 0" test "$s" -eq 0
+s=$(status_of "$tool" attack similarity "$work/shuffled.off" "$work/moved.off" --seed 3 --json)
+check "attack similarity exits 0" test "$s" -eq 0
 check "attack --json reports the vertices left" grep -q '"vertices":' "$work/out"
 s=$(status_of "$tool" detect "$work/original.off" "$work/moved.off" --key k1 --record "$work/marked.off.wmrec" --json)
 check "decimated, shuffled and moved copy detected" test "$s" -eq 0
 check "detect --json reports registration" grep -q '"registered":true' "$work/out"
-s=$(status_of "$tool" attack "$work/marked.off" "$work/cropped.off" --crop y+)
-check "attack --crop exits 0" test "$s" -eq 0
+s=$(status_of "$tool" attack crop "$work/marked.off" "$work/cropped.off" --side y+)
+check "attack crop exits 0" test "$s" -eq 0
 s=$(status_of "$tool" detect "$work/original.off" "$work/cropped.off" --key k1 --record "$work/marked.off.wmrec" --json)
 check "cropped copy detected" test "$s" -eq 0
-for bad in "--crop w+" "--simplify 0" "--simplify 1.5" "--lambda 2 --smooth 1" "--crop-fraction 1 --crop x-"; do
+for bad in "crop --side w+" "simplify --keep 0" "simplify --keep 1.5" "laplacian --lambda 2" "crop --fraction 1 --side x-"; do
   # shellcheck disable=SC2086
-  s=$(status_of "$tool" attack "$work/marked.off" "$work/bad.off" $bad)
+  s=$(status_of "$tool" attack ${bad%% *} "$work/marked.off" "$work/bad.off" ${bad#* })
   check "attack $bad is an error" test "$s" -ge 2
   check "attack $bad writes nothing" test ! -e "$work/bad.off"
 done

@@ -13,6 +13,7 @@ set(CGAL_WM_TEST_SOURCES
   test_payload.cpp
   test_watermark.cpp
   test_registration.cpp
+  test_attacks.cpp
 )
 
 add_executable(cgal_wm_tests ${CGAL_WM_TEST_SOURCES})
@@ -29,5 +30,9 @@ catch_discover_tests(cgal_wm_tests)
 if(CGAL_WM_BUILD_EXAMPLES)
   add_test(NAME cli_contract
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:cgal_wm_cli>
+                   ${CGAL_WM_DATA_DIR}/head.off)
+  # Every attack by name, checked parameters, determinism.
+  add_test(NAME attack_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/attack_test.sh $<TARGET_FILE:cgal_wm_cli>
                    ${CGAL_WM_DATA_DIR}/head.off)
 endif()

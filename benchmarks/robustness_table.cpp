@@ -1,0 +1,277 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+//
+// robustness_table [MESH ...] [--keys K1,K2,...] [--protocols paper,benchmark] [--only L1,L2,...]
+//                  [--no-unmarked] [--out PREFIX] [--expect FILE] [--write-expected FILE] [--report JSON]
+//
+// The robustness table: for every mesh (default: the six shared test meshes) and key, embed
+// once per protocol, apply every attack of robustness_cases.h, detect through
+// Watermark_detector::detect_copy() (registration and resampling as needed; a triangle-soup
+// result is first repaired into a surface), and write PREFIX.json, PREFIX.md and PREFIX.svg.
+//   paper protocol:     250 bits, alpha 0.08, T 0.03 (the library's defaults);
+//   benchmark protocol: 64 bits, the library's target RMS searched until the larger of the two
+//                       one-sided RMS surface distances is at most 0.02 % of the diagonal;
+//                       bit error rate with erasures counted as one half.
+// False positives on the same run: every unmarked original under every attack, tested with
+// each paper-protocol record, and every marked copy tested with a wrong key.
+// --expect FILE: exit 1 unless every "MESH LABEL" line of FILE (paper protocol, for meshes of
+// this run) is detected for every key, and nothing is ever detected falsely.
+// --write-expected FILE: write those lines for the attacks detected for every key.
+// --report JSON: no run; the reports are regenerated from the JSON of an earlier run.
+
+#include "bench_util.h"
+#include "robustness_cases.h"
+#include "robustness_report.h"
+
+#include <cgal_wm/attacks/registry.h>
+#include <cgal_wm/io.h>
+#include <cgal_wm/metrics.h>
+#include <cgal_wm/watermark.h>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<K::Point_3>;
+using json = nlohmann::json;
+
+namespace {
+
+const char* const usage_line =
+    "usage: robustness_table [MESH ...] [--keys K1,K2] [--protocols paper,benchmark] [--only L1,L2] [--no-unmarked]\n"
+    "                        [--out PREFIX] [--expect FILE] [--write-expected FILE] [--report JSON]\n";
+
+constexpr double benchmark_budget = 2e-4; // of the diagonal, larger one-sided surface RMS
+
+struct Options {
+  std::vector<std::string> meshes, keys{"table-key-1", "table-key-2"}, protocols{"paper", "benchmark"}, only;
+  bool unmarked = true;
+  std::string out = "robustness", expect, write_expected, report;
+};
+
+std::vector<std::string> split(const std::string& s)
+{
+  std::vector<std::string> v;
+  std::stringstream ss(s);
+  for (std::string t; std::getline(ss, t, ',');)
+    if (!t.empty()) v.push_back(t);
+  return v;
+}
+
+// One marked copy and its detector: the one embedding of a (mesh, key, protocol).
+struct Marked {
+  Mesh mesh;
+  std::vector<int> watermark;
+  std::unique_ptr<cgal_wm::Watermark_detector<K>> detector;
+  json distortion;
+};
+
+// Embeds `key` into `original` with `o`; the detector shares the embedder's pyramid.
+Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedding_options& o)
+{
+  const cgal_wm::Watermark_embedder<K> embedder(original, o);
+  const auto r = embedder.embed(key);
+  Marked m;
+  m.mesh = original;
+  cgal_wm::set_positions(m.mesh, r.positions);
+  m.watermark = r.watermark;
+  m.detector = std::make_unique<cgal_wm::Watermark_detector<K>>(embedder, r.record);
+  const auto d = robustness::one_sided_distances(original, m.mesh);
+  m.distortion = {{"bits", r.record.bits},          {"level", r.record.level},
+                  {"target_rms", o.target_rms},     {"surface_rms_original_to_marked", d.rms_ab},
+                  {"surface_rms_marked_to_original", d.rms_ba}, {"hausdorff_original_to_marked", d.max_ab},
+                  {"hausdorff_marked_to_original", d.max_ba},   {"vertex_rms", r.record.rms},
+                  {"vertex_max", r.record.max},      {"unattacked_correlation", r.unattacked_correlation}};
+  return m;
+}
+
+// The benchmark protocol: 64 bits, the target RMS searched (a secant step on the measured
+// surface RMS, at most 6 embeddings) until the larger one-sided surface RMS is within
+// [0.9, 1] of the budget.
+Marked embed_benchmark(const Mesh& original, const std::string& key)
+{
+  cgal_wm::Embedding_options o;
+  o.bits = 64;
+  o.target_rms = benchmark_budget;
+  Marked best;
+  for (int round = 0; round < 6; ++round) {
+    Marked m = embed(original, key, o);
+    const double s = std::max(m.distortion["surface_rms_original_to_marked"].get<double>(),
+                              m.distortion["surface_rms_marked_to_original"].get<double>());
+    m.distortion["search_rounds"] = round + 1;
+    const bool fits = s <= benchmark_budget;
+    if (fits) best = std::move(m);
+    if (fits && s >= 0.9 * benchmark_budget) break;
+    o.target_rms *= 0.97 * benchmark_budget / s;
+  }
+  if (!best.detector) throw cgal_wm::Error("no embedding within the benchmark's distortion budget");
+  return best;
+}
+
+// The suspect an attack leaves: a surface, or a soup repaired into one.
+Mesh attacked_copy(const Mesh& input, const robustness::Case& c, std::uint64_t seed, bool& soup)
+{
+  const auto out = cgal_wm::run_attack(cgal_wm::find_attack<Mesh>(c.attack), input, c.args, seed);
+  soup = out.is_soup;
+  if (!soup) return out.mesh;
+  Mesh m;
+  cgal_wm::soup_to_mesh(out.soup, m);
+  return m;
+}
+
+double bit_error_rate(const std::vector<int>& extracted, const std::vector<int>& w)
+{
+  double e = 0.;
+  for (std::size_t k = 0; k < w.size(); ++k) e += extracted[k] == 0 ? 0.5 : (extracted[k] != w[k] ? 1. : 0.);
+  return w.empty() ? 0. : e / double(w.size());
+}
+
+// Attacks the marked copy with `c` and detects with the right and a wrong key.
+json run_case(const Mesh& original, const Marked& m, const std::string& key, const robustness::Case& c,
+              std::uint64_t seed)
+{
+  json j{{"label", c.label}};
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    bool soup = false;
+    const Mesh suspect = attacked_copy(m.mesh, c, seed, soup);
+    const auto d = m.detector->detect_copy(original, suspect, key);
+    const auto w = m.detector->detect_copy(original, suspect, "wrong-" + key);
+    j.update({{"soup", soup},
+              {"vertices", suspect.number_of_vertices()},
+              {"correlation", d.correlation},
+              {"p_value", d.p_value},
+              {"detected", d.detected},
+              {"bits", d.bits},
+              {"erased", d.erased},
+              {"ber", bit_error_rate(d.extracted, m.watermark)},
+              {"wrong_key_p_value", w.p_value},
+              {"wrong_key_detected", w.detected}});
+  } catch (const std::exception& e) {
+    j.update({{"error", e.what()}, {"detected", false}, {"correlation", 0.}, {"p_value", 1.}, {"ber", 0.5}});
+  }
+  j["seconds"] = bench::seconds_since(t0);
+  return j;
+}
+
+// The unmarked original under `c`, tested with the record of `m`: never to be detected.
+json run_unmarked(const Mesh& original, const Marked& m, const std::string& key, const robustness::Case& c,
+                  std::uint64_t seed)
+{
+  json j{{"label", c.label}};
+  try {
+    bool soup = false;
+    const auto d = m.detector->detect_copy(original, attacked_copy(original, c, seed, soup), key);
+    j.update({{"p_value", d.p_value}, {"detected", d.detected}});
+  } catch (const std::exception& e) {
+    j.update({{"error", e.what()}, {"detected", false}, {"p_value", 1.}});
+  }
+  return j;
+}
+
+json run_mesh(const std::string& path, const Options& opt, const std::vector<robustness::Case>& cases)
+{
+  Mesh original;
+  cgal_wm::read_triangle_mesh(path, original);
+  const std::string name = std::filesystem::path(path).stem().string();
+  json out{{"mesh", name}, {"vertices", original.number_of_vertices()}, {"runs", json::array()}};
+  for (std::size_t k = 0; k < opt.keys.size(); ++k) {
+    const std::string& key = opt.keys[k];
+    const std::uint64_t seed = 1 + k;
+    for (const auto& protocol : opt.protocols) {
+      std::cerr << "robustness_table: " << name << ", " << key << ", " << protocol << " protocol\n";
+      const auto t0 = std::chrono::steady_clock::now();
+      const Marked m = protocol == "paper" ? embed(original, key, cgal_wm::Embedding_options()) : embed_benchmark(original, key);
+      json run{{"key", key}, {"protocol", protocol}, {"distortion", m.distortion}, {"attacks", json::array()}};
+      for (const auto& c : cases) run["attacks"].push_back(run_case(original, m, key, c, seed));
+      if (protocol == "paper" && opt.unmarked) {
+        run["unmarked"] = json::array();
+        for (const auto& c : cases) run["unmarked"].push_back(run_unmarked(original, m, key, c, seed));
+      }
+      run["seconds"] = bench::seconds_since(t0);
+      out["runs"].push_back(run);
+    }
+  }
+  return out;
+}
+
+bool parse_options(int argc, char** argv, Options& o)
+{
+  std::vector<std::string> positional;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--keys" && has_value) o.keys = split(argv[++i]);
+    else if (a == "--protocols" && has_value) o.protocols = split(argv[++i]);
+    else if (a == "--only" && has_value) o.only = split(argv[++i]);
+    else if (a == "--out" && has_value) o.out = argv[++i];
+    else if (a == "--expect" && has_value) o.expect = argv[++i];
+    else if (a == "--write-expected" && has_value) o.write_expected = argv[++i];
+    else if (a == "--report" && has_value) o.report = argv[++i];
+    else if (a == "--no-unmarked") o.unmarked = false;
+    else if (!bench::take_positional(argv[0], a, usage_line, positional)) return false;
+  }
+  for (const auto& p : o.protocols)
+    if (p != "paper" && p != "benchmark") {
+      std::cerr << "robustness_table: unknown protocol '" << p << "'\n" << usage_line;
+      return false;
+    }
+  if (o.keys.empty() || o.protocols.empty()) {
+    std::cerr << usage_line;
+    return false;
+  }
+  o.meshes = positional;
+  if (o.meshes.empty())
+    for (const char* n : {"head", "elephant", "fandisk", "camel", "bunny00", "refined_elephant"})
+      o.meshes.push_back(std::string(CGAL_WM_TEST_DATA_DIR) + "/" + n + ".off");
+  return true;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+  Options opt;
+  if (!parse_options(argc, argv, opt)) return 2;
+  std::vector<robustness::Case> cases;
+  for (const auto& c : robustness::with_calls<Mesh>(robustness::all_cases()))
+    if (opt.only.empty() || std::find(opt.only.begin(), opt.only.end(), c.label) != opt.only.end()) cases.push_back(c);
+  try {
+    json all{{"keys", opt.keys}, {"protocols", opt.protocols}, {"meshes", json::array()}};
+    if (opt.report.empty()) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (const auto& path : opt.meshes) all["meshes"].push_back(run_mesh(path, opt, cases));
+      all["seconds"] = bench::seconds_since(t0);
+      std::ofstream(opt.out + ".json") << all.dump(1) << "\n";
+    } else {
+      std::ifstream is(opt.report);
+      if (!is) throw cgal_wm::Io_error("cannot read '" + opt.report + "'");
+      is >> all;
+    }
+    std::ofstream(opt.out + ".md") << robustness::markdown(all, cases);
+    std::ofstream(opt.out + ".svg") << robustness::svg_plot(all, cases);
+    if (!opt.write_expected.empty()) std::ofstream(opt.write_expected) << robustness::always_detected(all);
+    const std::string failures = opt.expect.empty() ? std::string() : robustness::check_expected(all, opt.expect);
+    std::cout << json{{"json", opt.out + ".json"}, {"markdown", opt.out + ".md"}, {"svg", opt.out + ".svg"},
+                      {"seconds", all["seconds"]}, {"failures", failures}}
+                     .dump()
+              << std::endl;
+    if (!failures.empty()) {
+      std::cerr << failures;
+      return 1;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "robustness_table: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

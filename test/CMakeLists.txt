@@ -13,6 +13,8 @@ set(CGAL_WM_TEST_SOURCES
   test_payload.cpp
   test_watermark.cpp
   test_registration.cpp
+  test_informed_detection.cpp
+  test_suspect_io.cpp
 )
 
 add_executable(cgal_wm_tests ${CGAL_WM_TEST_SOURCES})

@@ -1,0 +1,283 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+// The informed detector (docs/algorithm.md §10): the weighted Rademacher tail, the filter
+// family, calibration of the p-value on unmarked attacked copies, power on marked ones.
+
+#include "test_util.h"
+
+#include <cgal_wm/attacks.h>
+#include <cgal_wm/informed_detection.h>
+#include <cgal_wm/relaxation.h>
+#include <cgal_wm/watermark.h>
+
+#include <random>
+
+using test::K;
+using test::Mesh;
+using test::Point;
+
+namespace {
+
+std::vector<Point> positions_of(const Mesh& m)
+{
+  const auto p = cgal_wm::get_positions(m);
+  return std::vector<Point>(p.begin(), p.end());
+}
+
+// Applies a member of the filter family to positions on the connectivity of `pyr`.
+std::vector<Point> filtered(const cgal_wm::Mesh_pyramid<K>& pyr, const std::vector<Point>& p,
+                            const cgal_wm::Linear_filter& f)
+{
+  std::vector<double> x;
+  for (const auto& q : p) x.insert(x.end(), {q.x(), q.y(), q.z()});
+  cgal_wm::internal::apply_linear_filter(cgal_wm::internal::vertex_adjacency(p.size(), pyr.fine_faces()), f, x, 3);
+  std::vector<Point> out;
+  for (std::size_t i = 0; i < p.size(); ++i) out.emplace_back(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+  return out;
+}
+
+// Each coordinate rounded to one of 2^bits levels across the bounding box's extent on its axis.
+std::vector<Point> quantized(const std::vector<Point>& p, int bits)
+{
+  CGAL::Bbox_3 b;
+  for (const auto& q : p) b += q.bbox();
+  const double levels = std::exp2(bits) - 1.;
+  auto r = [&](double v, double lo, double hi) { return lo + std::round((v - lo) / (hi - lo) * levels) / levels * (hi - lo); };
+  std::vector<Point> out;
+  for (const auto& q : p)
+    out.emplace_back(r(q.x(), b.xmin(), b.xmax()), r(q.y(), b.ymin(), b.ymax()), r(q.z(), b.zmin(), b.zmax()));
+  return out;
+}
+
+Mesh with_positions(const Mesh& m, const std::vector<Point>& p)
+{
+  Mesh out = m;
+  cgal_wm::set_positions(out, p);
+  return out;
+}
+
+} // namespace
+
+TEST_CASE("weighted Rademacher tails: exact enumeration, bounds above it, Monte-Carlo below them",
+          "[statistics][rademacher]")
+{
+  std::mt19937_64 gen(5);
+  std::normal_distribution<double> normal;
+  for (std::size_t K : {1u, 2u, 5u, 12u}) {
+    std::vector<double> y(K);
+    for (auto& v : y) v = normal(gen);
+    double total = 0., energy = 0.;
+    for (double v : y) total += std::abs(v), energy += v * v;
+    // brute-force reference: all 2^K sign patterns
+    std::vector<double> sums;
+    for (std::size_t m = 0; m < (std::size_t(1) << K); ++m) {
+      double s = 0.;
+      for (std::size_t k = 0; k < K; ++k) s += ((m >> k) & 1) ? y[k] : -y[k];
+      sums.push_back(s);
+    }
+    double previous = 1.;
+    for (double t = -0.5 * total; t <= 1.1 * total; t += total / 37.) {
+      const double exact = double(std::count_if(sums.begin(), sums.end(), [&](double s) { return s >= t; })) /
+                           double(sums.size());
+      INFO("K " << K << " t " << t);
+      CHECK(cgal_wm::rademacher_tail_exact(y, t) == Approx(exact).margin(1e-15));
+      const double h = cgal_wm::rademacher_tail_hoeffding(y, t), c = cgal_wm::rademacher_tail_chernoff(y, t);
+      CHECK(c >= exact);
+      CHECK(h >= c * (1. - 1e-12));
+      CHECK(c <= previous * (1. + 1e-12)); // non-increasing in t
+      previous = c;
+      if (t > 0.) CHECK(h == Approx(std::exp(-t * t / (2. * energy))));
+    }
+    // every sign agreeing: the Chernoff bound is the exact 2^-K, above it 0
+    CHECK(cgal_wm::rademacher_tail_chernoff(y, total) == Approx(std::exp2(-double(K))));
+    CHECK(cgal_wm::rademacher_tail_chernoff(y, 1.01 * total) == 0.);
+  }
+  // Monte-Carlo with 250 weights of very unequal sizes: no empirical tail above the bound
+  std::vector<double> y(250);
+  for (std::size_t k = 0; k < y.size(); ++k) y[k] = std::exp(2. * normal(gen));
+  std::vector<double> sums(200000);
+  std::bernoulli_distribution coin;
+  for (auto& s : sums) {
+    s = 0.;
+    for (double v : y) s += coin(gen) ? v : -v;
+  }
+  std::sort(sums.begin(), sums.end());
+  double sd = 0.;
+  for (double v : y) sd += v * v;
+  sd = std::sqrt(sd);
+  for (double z : {0.5, 1., 2., 3., 3.5}) {
+    const double t = z * sd;
+    const double freq = double(sums.end() - std::lower_bound(sums.begin(), sums.end(), t)) / double(sums.size());
+    const double c = cgal_wm::rademacher_tail_chernoff(y, t);
+    INFO("z " << z << ": empirical " << freq << ", Chernoff " << c);
+    // 4 binomial standard errors of slack for the sampling error of the empirical tail
+    CHECK(freq <= c + 4. * std::sqrt(c * (1. - c) / double(sums.size())));
+  }
+}
+
+TEST_CASE("weighted Rademacher tails: erasures and degenerate input", "[statistics][rademacher]")
+{
+  const std::vector<double> y{0.3, -1.2, 0.7, 2.0, -0.1};
+  std::vector<double> erased = y;
+  erased.insert(erased.begin() + 2, {0., 0., std::numeric_limits<double>::quiet_NaN()});
+  for (double t : {0.1, 1., 2.5, 4.}) {
+    CHECK(cgal_wm::rademacher_tail_exact(erased, t) == cgal_wm::rademacher_tail_exact(y, t));
+    CHECK(cgal_wm::rademacher_tail_chernoff(erased, t) == cgal_wm::rademacher_tail_chernoff(y, t));
+    CHECK(cgal_wm::rademacher_tail_hoeffding(erased, t) == cgal_wm::rademacher_tail_hoeffding(y, t));
+    CHECK(cgal_wm::rademacher_p_value(erased, t) == cgal_wm::rademacher_tail_exact(y, t));
+  }
+  const std::vector<double> zeros(40, 0.);
+  CHECK(cgal_wm::rademacher_p_value(zeros, 0.) == 1.);
+  CHECK(cgal_wm::rademacher_tail_chernoff(zeros, 1.) == 1.);
+  CHECK(cgal_wm::rademacher_tail_hoeffding(std::vector<double>(), 1.) == 1.);
+  CHECK(cgal_wm::rademacher_tail_chernoff(y, 0.) == 1.);
+  CHECK(cgal_wm::rademacher_tail_chernoff(y, -3.) == 1.);
+  CHECK_THROWS_AS(cgal_wm::rademacher_tail_exact(std::vector<double>(25, 1.), 1.), cgal_wm::Error);
+  // equal weights: the sign test's binomial; 20 weights, T = 20 - 2 * 3 (3 signs wrong)
+  const std::vector<double> ones(20, 1.);
+  double binom = 0.;
+  for (int k = 0; k <= 3; ++k) binom += std::exp(std::lgamma(21.) - std::lgamma(k + 1.) - std::lgamma(21. - k)) / std::exp2(20.);
+  CHECK(cgal_wm::rademacher_tail_exact(ones, 14.) == Approx(binom));
+}
+
+TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of the attacker's filter",
+          "[informed]")
+{
+  const Mesh m = test::load("head");
+  const cgal_wm::Watermark_embedder<K> e(m);
+  const auto marked = e.embed("owner");
+  const auto adj = cgal_wm::internal::vertex_adjacency(num_vertices(m), e.pyramid().fine_faces());
+  std::mt19937_64 gen(1);
+  std::normal_distribution<double> normal;
+  std::vector<double> x(adj.size()), y(adj.size());
+  for (auto& v : x) v = normal(gen);
+  for (auto& v : y) v = normal(gen);
+  for (const cgal_wm::Linear_filter f : {cgal_wm::Linear_filter{cgal_wm::Linear_filter::laplacian, 0.3, 0., 7},
+                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::taubin, 0.5, -0.53, 5}}) {
+    auto hx = x, hty = y;
+    cgal_wm::internal::apply_linear_filter(adj, f, hx, 1);
+    cgal_wm::internal::apply_linear_filter(adj, f, hty, 1, true);
+    double a = 0., b = 0.;
+    for (std::size_t i = 0; i < x.size(); ++i) a += hx[i] * y[i], b += x[i] * hty[i];
+    CHECK(a == Approx(b).epsilon(1e-12));
+  }
+  // the family's Laplacian is laplacian_smooth()
+  Mesh smooth = with_positions(m, marked.positions);
+  cgal_wm::laplacian_smooth(smooth, 0.5, 15);
+  const auto family = filtered(e.pyramid(), marked.positions, {cgal_wm::Linear_filter::laplacian, 0.5, 0., 15});
+  CHECK(test::max_distance(family, positions_of(smooth)) < 1e-12 * test::diagonal(m));
+  // the detector finds the attacker's filter when it is in the family
+  const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
+  auto obs = cgal_wm::observe_informed(ref, positions_of(smooth));
+  CHECK(obs.filter.description() == "laplacian 0.5 x 15");
+  const auto taubin = filtered(e.pyramid(), positions_of(m), {cgal_wm::Linear_filter::taubin, 0.5, -0.53, 30});
+  obs = cgal_wm::observe_informed(ref, taubin);
+  CHECK(obs.filter.description() == "taubin 0.5/-0.53 x 30");
+  CHECK(obs.residual_rms < 1e-12);
+  CHECK(cgal_wm::observe_informed(ref, marked.positions).filter.description() == "identity");
+  // bad input
+  CHECK_THROWS_AS(cgal_wm::observe_informed(ref, std::vector<Point>(10)), cgal_wm::Mismatch_error);
+  const Mesh other = test::load("elephant");
+  const cgal_wm::Watermark_embedder<K> eo(other);
+  CHECK_THROWS_AS(cgal_wm::Informed_reference<K>(eo.pyramid(), marked.record), cgal_wm::Record_error);
+}
+
+TEST_CASE("informed detection: the marked copy, wrong keys, the unmarked original, erasures", "[informed]")
+{
+  const Mesh m = test::load("elephant");
+  const cgal_wm::Watermark_embedder<K> e(m);
+  const auto marked = e.embed_message("owner", "ACME");
+  const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
+  const auto r = cgal_wm::detect_informed(ref, marked.positions, "owner");
+  INFO("T " << r.statistic << " z " << r.z << " p " << r.p_value);
+  CHECK(r.detected);
+  CHECK(r.p_value < 1e-20);
+  CHECK(r.filter.family == cgal_wm::Linear_filter::identity);
+  CHECK(r.message_valid);
+  CHECK(r.message == "ACME");
+  CHECK(r.bits == marked.record.bits);
+  CHECK_FALSE(cgal_wm::detect_informed(ref, marked.positions, "someone else").detected);
+  // the unmarked original: nothing differs from the reference, every y_k is 0, p = 1
+  const auto plain = cgal_wm::detect_informed(ref, positions_of(m), "owner");
+  CHECK(plain.p_value == 1.);
+  CHECK(plain.erased == marked.record.bits);
+  CHECK_FALSE(plain.message_valid);
+  // a region missing: fewer y_k, still detected; the one-shot overload agrees
+  std::vector<char> missing(num_vertices(m), 0);
+  double mean_x = 0.;
+  for (const auto& p : marked.positions) mean_x += p.x() / double(marked.positions.size());
+  for (std::size_t i = 0; i < missing.size(); ++i) missing[i] = marked.positions[i].x() > mean_x;
+  const auto part = cgal_wm::detect_informed(e.pyramid(), marked.record, "owner", marked.positions, &missing);
+  INFO("with erasures: " << part.erased << " erased, z " << part.z);
+  CHECK(part.erased > 0);
+  CHECK(part.detected);
+  CHECK(part.statistic == Approx(cgal_wm::detect_informed(ref, marked.positions, "owner", &missing).statistic));
+}
+
+TEST_CASE("informed detection is calibrated on unmarked attacked copies (1,000 keys each)", "[informed][calibration]")
+{
+  const Mesh m = test::load("head");
+  const cgal_wm::Watermark_embedder<K> e(m);
+  const auto marked = e.embed("owner");
+  const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
+  const auto o = positions_of(m);
+  std::vector<std::pair<std::string, std::vector<Point>>> copies;
+  copies.emplace_back("original", o);
+  Mesh noisy = m;
+  cgal_wm::add_uniform_noise(noisy, 0.0045, 11);
+  copies.emplace_back("noise 0.45%", positions_of(noisy));
+  Mesh lap = m;
+  cgal_wm::laplacian_smooth(lap, 0.5, 15);
+  copies.emplace_back("laplacian 0.5 x 15", positions_of(lap));
+  Mesh relaxed = m; // not in the family: the residual is far from white
+  cgal_wm::relax_mesh(relaxed, CGAL::parameters::number_of_iterations(15));
+  copies.emplace_back("15 relaxation sweeps", positions_of(relaxed));
+  copies.emplace_back("taubin 10 + noise", filtered(e.pyramid(), positions_of(noisy), {cgal_wm::Linear_filter::taubin, 0.5, -0.53, 10}));
+  copies.emplace_back("7-bit quantization", quantized(o, 7));
+  Mesh marked_noisy = with_positions(m, marked.positions); // the null of a wrong key on a marked copy
+  cgal_wm::add_uniform_noise(marked_noisy, 0.002, 12);
+  copies.emplace_back("marked, noise 0.2%, other keys", positions_of(marked_noisy));
+  for (const auto& [name, p] : copies) {
+    const auto obs = cgal_wm::observe_informed(ref, p);
+    std::size_t low = 0;
+    double smallest = 1.;
+    cgal_wm::Keyed_generator g(std::uint64_t(2027));
+    for (int t = 0; t < 1000; ++t) {
+      const double pv = cgal_wm::decide_informed(marked.record, obs, "random key " + std::to_string(g.next())).p_value;
+      low += pv <= 0.01;
+      smallest = std::min(smallest, pv);
+    }
+    INFO(name << " (filter " << obs.filter.description() << "): rate of p <= 0.01 " << double(low) / 1000.
+              << ", smallest p " << smallest);
+    CHECK(double(low) / 1000. <= 0.02);
+    CHECK(smallest > 1e-6);
+  }
+}
+
+TEST_CASE("informed detection finds marks the sign test loses (noise, Laplacian, Taubin, quantization)",
+          "[informed][power]")
+{
+  for (const std::string name : {"fandisk", "camel"}) {
+    const Mesh m = test::load(name);
+    const cgal_wm::Watermark_embedder<K> e(m);
+    const auto marked = e.embed_message("owner", "ACME");
+    const cgal_wm::Watermark_detector<K> sign(m, marked.record);
+    const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
+    Mesh noisy = with_positions(m, marked.positions), lap = noisy;
+    cgal_wm::add_uniform_noise(noisy, 0.0045, 21);
+    cgal_wm::laplacian_smooth(lap, 0.5, 15);
+    const std::vector<std::pair<std::string, std::vector<Point>>> attacked{
+        {"noise 0.45%", positions_of(noisy)},
+        {"laplacian 0.5 x 15", positions_of(lap)},
+        {"taubin 30", filtered(e.pyramid(), marked.positions, {cgal_wm::Linear_filter::taubin, 0.5, -0.53, 30})},
+        {"7-bit quantization", quantized(marked.positions, 7)}};
+    for (const auto& [attack, p] : attacked) {
+      const auto s = sign.detect(p, "owner");
+      const auto r = cgal_wm::detect_informed(ref, p, "owner");
+      INFO(name << ", " << attack << ": sign test corr " << s.correlation << " p " << s.p_value << "; informed z "
+                << r.z << " p " << r.p_value << " (" << r.filter.description() << "), message "
+                << (r.message_valid ? r.message : "unreadable"));
+      CHECK(r.p_value <= 1e-6);
+      CHECK((r.message_valid ? r.message == "ACME" : r.message.empty()));
+    }
+  }
+}

@@ -7,7 +7,7 @@ function(cgal_wm_add_benchmark name)
   cgal_wm_enable_warnings(${name})
 endfunction()
 
-foreach(b bench_pyramid correlation_null bench_robustness bench_fingerprint bench_extractors bench_detection)
+foreach(b bench_pyramid correlation_null bench_robustness bench_fingerprint bench_extractors bench_detection bench_informed)
   cgal_wm_add_benchmark(${b})
 endforeach()
 target_compile_definitions(bench_pyramid PRIVATE CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")

@@ -11,9 +11,38 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace cgal_wm {
+
+// Public (informed_detection.h reports the filter it chose), defined here with its steps.
+/// \ingroup cgal_wm_informed
+/// A member of the detector's filter family, on the original's connectivity.
+struct Linear_filter {
+  /// `identity`; `laplacian`: `steps` uniform Laplacian steps of factor `lambda` (the step of
+  /// `laplacian_smooth()`); `taubin`: `steps` pairs of such steps with factors `lambda`, `mu`.
+  enum Family { identity, laplacian, taubin };
+  Family family = identity;
+  double lambda = 0.;   ///< first (or only) step factor
+  double mu = 0.;       ///< Taubin's second, negative, factor
+  unsigned steps = 0;   ///< number of steps (Taubin: of pairs)
+
+  /// e.g. "identity", "laplacian 0.5 x 15", "taubin 0.5/-0.53 x 30".
+  std::string description() const
+  {
+    if (family == identity || steps == 0) return "identity";
+    auto num = [](double v) {
+      std::string s = std::to_string(v);
+      s.erase(s.find_last_not_of('0') + 1);
+      if (!s.empty() && s.back() == '.') s.pop_back();
+      return s;
+    };
+    return family == laplacian ? "laplacian " + num(lambda) + " x " + std::to_string(steps)
+                               : "taubin " + num(lambda) + "/" + num(mu) + " x " + std::to_string(steps);
+  }
+};
+
 namespace internal {
 
 // The 1-rings of a triangle mesh given by index triples, as compressed rows: the neighbours
@@ -71,6 +100,21 @@ inline void umbrella_step(const Vertex_adjacency& adj, double lambda, std::vecto
     for (std::size_t c = 0; c < channels; ++c) out[c] += (1. - lambda) * own[c];
   }
   x.swap(tmp);
+}
+
+// Applies `f` (or its transpose) to a `channels`-channel signal.
+inline void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter& f, std::vector<double>& x,
+                                std::size_t channels, bool transposed = false)
+{
+  std::vector<double> tmp;
+  for (unsigned s = 0; s < f.steps && f.family != Linear_filter::identity; ++s) {
+    if (f.family == Linear_filter::laplacian) {
+      umbrella_step(adj, f.lambda, x, channels, transposed, tmp);
+    } else { // one Taubin step is Q_mu P_lambda; its transpose P_lambda^T Q_mu^T
+      umbrella_step(adj, transposed ? f.mu : f.lambda, x, channels, transposed, tmp);
+      umbrella_step(adj, transposed ? f.lambda : f.mu, x, channels, transposed, tmp);
+    }
+  }
 }
 
 } // namespace internal

@@ -17,6 +17,8 @@ set(CGAL_WM_TEST_SOURCES
   test_metrics.cpp
   test_similarity.cpp
   test_attacks.cpp
+  test_informed_detection.cpp
+  test_suspect_io.cpp
 )
 
 add_executable(cgal_wm_tests ${CGAL_WM_TEST_SOURCES})

@@ -105,3 +105,7 @@ abs_path() {
 CGAL_WM_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # shellcheck disable=SC2034  # used by the scripts sourcing this file
 CGAL_WM_BUILD_ROOT="$(abs_path "${CGAL_WM_BUILD_DIR:-build}")"
+
+# ccache keys on relative paths below the checkout, so that a fresh clone elsewhere (as CI
+# makes) reuses the objects of an earlier build of the same sources.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$CGAL_WM_ROOT}"

@@ -9,18 +9,15 @@
 // positive probability 1e-4 and 1e-6. Prints one JSON object; optionally writes a Markdown
 // table and an SVG plot.
 
+#include <cgal_wm/io.h>
 #include <cgal_wm/random.h>
 #include <cgal_wm/statistics.h>
 
 #include <nlohmann/json.hpp>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -34,34 +31,6 @@ struct Row {
   std::size_t bits;
   double mean, max, threshold_4, threshold_6;
 };
-
-// Writes `text` to `path` so that readers see either the old file or the complete new one:
-// the data goes to a temporary file in the same directory (rename is only atomic within a
-// file system), which then replaces the target.
-void write_atomically(const std::string& path, const std::string& text)
-{
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  fs::path tmp = target;
-  tmp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      fs::remove(tmp, ignored);
-      throw std::runtime_error("cannot write " + tmp.string());
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path + ": " + ec.message());
-  }
-}
 
 std::string fixed(double x, int digits)
 {
@@ -246,8 +215,10 @@ int main(int argc, char** argv)
   std::cout << out.dump() << std::endl;
 
   try {
-    if (!table.empty()) write_atomically(table, markdown_table(rows, trials, key));
-    if (!svg.empty()) write_atomically(svg, svg_plot(rows, trials, key));
+    std::vector<cgal_wm::Output_file> outputs;
+    if (!table.empty()) outputs.push_back({table, [&](std::ostream& os) { os << markdown_table(rows, trials, key); }});
+    if (!svg.empty()) outputs.push_back({svg, [&](std::ostream& os) { os << svg_plot(rows, trials, key); }});
+    cgal_wm::write_files_atomically(outputs);
   } catch (const std::exception& e) {
     std::cerr << "correlation_null: " << e.what() << "\n";
     return 1;

@@ -5,6 +5,7 @@ find_package(nlohmann_json 3 REQUIRED)
 add_executable(cgal_wm_cli cgal_wm.cpp)
 set_target_properties(cgal_wm_cli PROPERTIES OUTPUT_NAME cgal_wm)
 target_link_libraries(cgal_wm_cli PRIVATE cgal_wm::cgal_wm Boost::program_options nlohmann_json::nlohmann_json)
+target_compile_definitions(cgal_wm_cli PRIVATE CGAL_WM_VERSION="${PROJECT_VERSION}")
 cgal_wm_enable_warnings(cgal_wm_cli)
 
 # The multiresolution demo: pyramid, filtering, enhancement.

@@ -4,18 +4,26 @@
 // algorithm lives in include/cgal_wm. Run `cgal_wm --help` or `cgal_wm VERB --help`.
 
 #include <cgal_wm/attacks.h>
+#include <cgal_wm/internal/parse_number.h>
 #include <cgal_wm/io.h>
 #include <cgal_wm/metrics.h>
+#include <cgal_wm/record.h>
 #include <cgal_wm/watermark.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/Euler_operations.h>
 
 #include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -30,6 +38,10 @@ using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
 using json = nlohmann::json;
 
 namespace {
+
+#ifndef CGAL_WM_VERSION
+#define CGAL_WM_VERSION "unknown"
+#endif
 
 // A usage error: exit status 2 with one line on stderr.
 struct Usage_error : std::runtime_error {
@@ -63,35 +75,80 @@ private:
   bool quiet_, announce_;
 };
 
+// The identity of a path for overwrite checks: its inode if it exists, else its resolved
+// absolute path (so that `sub/../out.off` and `./out.off` are the same file before either exists).
 bool same_file(const std::string& a, const std::string& b)
 {
-  std::error_code ec;
-  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
-  return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+  struct stat sa, sb;
+  if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+  std::error_code ea, eb;
+  const fs::path ca = fs::weakly_canonical(fs::absolute(a, ea), ea), cb = fs::weakly_canonical(fs::absolute(b, eb), eb);
+  return !ea && !eb && ca == cb;
 }
 
-void write_text_atomically(const std::string& path, const std::string& text)
+// Strict numeric options: the whole text is the number, finite, within [lo, hi] (an open end
+// when the flag says so). Options are declared as strings so that nothing wraps or rounds first.
+double real_option(const po::variables_map& vm, const std::string& verb, const std::string& name, double lo, double hi,
+                   bool lo_open = false, bool hi_open = false)
 {
-  const fs::path target(path);
-  fs::path tmp = target;
-  tmp.replace_filename("." + target.filename().string() + ".tmp");
-  {
-    std::ofstream os(tmp, std::ios::binary);
-    os << text;
-    os.flush();
-    if (!os) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw cgal_wm::Io_error("cgal_wm: cannot write '" + path + "'");
-    }
+  const std::string& text = vm[name].as<std::string>();
+  double v = 0.;
+  if (!cgal_wm::internal::parse_real(text, v) || v < lo || v > hi || (lo_open && v == lo) || (hi_open && v == hi)) {
+    std::ostringstream range;
+    range << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
+    throw Usage_error(verb + ": --" + name + " must be a number in " + range.str() + ", got '" + text + "'");
   }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw cgal_wm::Io_error("cgal_wm: cannot move the output into place at '" + path + "'");
-  }
+  return v;
 }
+
+std::size_t count_option(const po::variables_map& vm, const std::string& verb, const std::string& name, std::uint64_t lo,
+                         std::uint64_t hi)
+{
+  const std::string& text = vm[name].as<std::string>();
+  std::uint64_t v = 0;
+  if (!cgal_wm::internal::parse_unsigned(text, v, hi) || v < lo)
+    throw Usage_error(verb + ": --" + name + " must be a whole number from " + std::to_string(lo) + " to " +
+                      std::to_string(hi) + ", got '" + text + "'");
+  return static_cast<std::size_t>(v);
+}
+
+// The key options every keyed verb has.
+void add_key_options(po::options_description& o)
+{
+  o.add_options()("key", po::value<std::string>(), "the secret key (visible to other users: for tests and demos)")(
+      "key-file", po::value<std::string>(), "read the key from FILE (its first line; - for standard input)");
+}
+
+// The secret key from --key, --key-file or the environment variable CGAL_WM_KEY, in that order
+// of precedence; exactly one of the options at most, and never empty.
+std::string read_key(const po::variables_map& vm, const std::string& verb)
+{
+  if (vm.count("key") && vm.count("key-file")) throw Usage_error(verb + ": --key and --key-file exclude each other");
+  std::string key;
+  if (vm.count("key")) {
+    key = vm["key"].as<std::string>();
+  } else if (vm.count("key-file")) {
+    const std::string path = vm["key-file"].as<std::string>();
+    std::ifstream file;
+    if (path != "-") {
+      std::error_code ec;
+      if (!fs::is_regular_file(path, ec)) throw cgal_wm::Io_error("cgal_wm: cannot read the key file '" + path + "'");
+      file.open(path, std::ios::binary);
+    }
+    std::istream& in = path == "-" ? std::cin : file;
+    if (!in || !std::getline(in, key)) throw cgal_wm::Io_error("cgal_wm: cannot read a key from '" + path + "'");
+    if (!key.empty() && key.back() == '\r') key.pop_back();
+  } else if (const char* env = std::getenv("CGAL_WM_KEY")) {
+    key = env;
+  } else {
+    throw Usage_error(verb + ": no key: give --key-file FILE, set CGAL_WM_KEY, or --key KEY");
+  }
+  if (key.empty()) throw Usage_error(verb + ": the key is empty");
+  return key;
+}
+
+// One JSON object on stdout; text that is not valid UTF-8 is replaced, never an exception.
+void print_json(const json& j) { std::cout << j.dump(-1, ' ', false, json::error_handler_t::replace) << std::endl; }
 
 po::variables_map parse(const std::string& verb, const std::vector<std::string>& args, po::options_description& opts,
                         const po::positional_options_description& pos, const std::string& usage)
@@ -118,21 +175,65 @@ Mesh read_mesh(const std::string& path)
   return m;
 }
 
+// What embedding requires of an original beyond the library's input checks; `info` reports
+// the same.
+constexpr std::size_t min_watermark_vertices = 64;
+
+void check_watermarkable(const Mesh& m)
+{
+  cgal_wm::internal::check_input_mesh(m);
+  if (m.number_of_vertices() < min_watermark_vertices)
+    throw cgal_wm::Invalid_mesh_error("cgal_wm: a mesh of fewer than 64 vertices cannot carry a watermark");
+}
+
+// Removes the vertices with a non-finite coordinate, and their faces, from a suspect: they are
+// then missing for detection (their bits erased) instead of poisoning registration. Returns
+// how many vertices were removed in all (the bad ones and those left without a face).
+std::size_t drop_non_finite_vertices(Mesh& m)
+{
+  std::vector<Mesh::Face_index> doomed;
+  for (auto v : m.vertices()) {
+    const auto& p = m.point(v);
+    if (std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z())) continue;
+    for (auto f : CGAL::faces_around_target(m.halfedge(v), m))
+      if (f != Mesh::null_face() && std::find(doomed.begin(), doomed.end(), f) == doomed.end()) doomed.push_back(f);
+  }
+  const std::size_t before = m.number_of_vertices();
+  for (auto f : doomed) CGAL::Euler::remove_face(m.halfedge(f), m);
+  for (auto v : m.vertices())
+    if (m.is_isolated(v)) m.remove_vertex(v);
+  m.collect_garbage();
+  if (m.number_of_faces() == 0) throw cgal_wm::Invalid_mesh_error("cgal_wm: the suspect has no face with finite vertices");
+  return before - m.number_of_vertices();
+}
+
+// The checks a suspect must pass to be registered: finite coordinates (after dropping) within
+// the library's magnitude limit and a non-zero extent.
+void check_suspect(const Mesh& m)
+{
+  for (auto v : m.vertices())
+    for (int c = 0; c < 3; ++c)
+      if (!(std::abs(m.point(v)[c]) <= cgal_wm::internal::max_coordinate))
+        throw cgal_wm::Invalid_mesh_error("cgal_wm: the suspect has a coordinate beyond 1e30 in magnitude");
+  if (!(cgal_wm::largest_bounding_box_side(m) >= 1. / cgal_wm::internal::max_coordinate))
+    throw cgal_wm::Invalid_mesh_error("cgal_wm: the suspect has no extent (all vertices coincide)");
+}
+
 int cmd_embed(const std::vector<std::string>& args)
 {
   const std::string usage =
-      "cgal_wm embed ORIGINAL OUTPUT --key KEY [--bits N | --message TEXT] [--strength A | --rms R] "
+      "cgal_wm embed ORIGINAL OUTPUT (--key-file FILE | --key KEY) [--bits N | --message TEXT] [--strength A | --rms R] "
       "[--threshold T] [--coarse N] [--open-loop] [--record FILE] [--json]";
-  po::options_description o("embed options");
+  po::options_description o("embed options (the key may also come from the environment variable CGAL_WM_KEY)");
   o.add_options()("original", po::value<std::string>()->required(), "the original mesh")(
-      "output", po::value<std::string>()->required(), "the marked copy to write (format by extension)")(
-      "key", po::value<std::string>()->required(), "the secret key")(
-      "bits", po::value<std::size_t>(), "random watermark bits to embed (default 250)")(
-      "message", po::value<std::string>(), "a text to embed instead of random bits (UTF-8, at most 255 bytes)")(
-      "strength", po::value<double>()->default_value(0.08), "alpha: offsets are alpha x shortest coarse edge")(
-      "rms", po::value<double>(), "distortion budget: RMS vertex displacement / bounding-box diagonal")(
-      "threshold", po::value<double>()->default_value(0.03), "T: minimum coarse edge, in units of the largest side")(
-      "coarse", po::value<std::size_t>(), "the watermark level in vertices (default: searched)")(
+      "output", po::value<std::string>()->required(), "the marked copy to write (format by extension)");
+  add_key_options(o);
+  o.add_options()("bits", po::value<std::string>(), "random watermark bits to embed, 1 to 100000 (default 250)")(
+      "message", po::value<std::string>(), "a text to embed instead of random bits (UTF-8, 1 to 255 bytes)")(
+      "strength", po::value<std::string>()->default_value("0.08"), "alpha in (0, 1]: offsets are alpha x shortest coarse edge")(
+      "rms", po::value<std::string>(), "distortion budget in (0, 0.1]: RMS vertex displacement / bounding-box diagonal")(
+      "threshold", po::value<std::string>()->default_value("0.03"), "T in [0, 0.5]: minimum coarse edge, in units of the largest side")(
+      "coarse", po::value<std::string>(), "the watermark level in vertices, at least 4 (default: searched)")(
       "open-loop", "the paper's open-loop embedding instead of the closed loop")(
       "record", po::value<std::string>(), "the record file (default: OUTPUT.wmrec)")(
       "json", "print one JSON object on stdout");
@@ -140,6 +241,7 @@ int cmd_embed(const std::vector<std::string>& args)
   pos.add("original", 1).add("output", 1);
   const auto vm = parse("embed", args, o, pos, usage);
   if (vm.count("bits") && vm.count("message")) throw Usage_error("embed: --bits and --message exclude each other");
+  if (vm.count("message") && vm["message"].as<std::string>().empty()) throw Usage_error("embed: --message is empty");
 
   const std::string original = vm["original"].as<std::string>(), output = vm["output"].as<std::string>();
   const std::string record_path = vm.count("record") ? vm["record"].as<std::string>() : output + ".wmrec";
@@ -148,30 +250,30 @@ int cmd_embed(const std::vector<std::string>& args)
     throw Usage_error("embed: the record file would overwrite a mesh");
 
   cgal_wm::Embedding_options opt;
-  if (vm.count("bits")) opt.bits = vm["bits"].as<std::size_t>();
-  opt.strength = vm["strength"].as<double>();
-  if (vm.count("rms")) opt.target_rms = vm["rms"].as<double>();
-  opt.threshold = vm["threshold"].as<double>();
-  if (vm.count("coarse")) opt.coarse_vertices = vm["coarse"].as<std::size_t>();
+  if (vm.count("bits")) opt.bits = count_option(vm, "embed", "bits", 1, 100000);
+  opt.strength = real_option(vm, "embed", "strength", 0., 1., true);
+  if (vm.count("rms")) opt.target_rms = real_option(vm, "embed", "rms", 0., 0.1, true);
+  opt.threshold = real_option(vm, "embed", "threshold", 0., 0.5);
+  if (vm.count("coarse")) opt.coarse_vertices = count_option(vm, "embed", "coarse", 4, UINT32_MAX);
   opt.closed_loop = !vm.count("open-loop");
-  if (opt.bits == 0) throw Usage_error("embed: --bits must be positive");
+  const std::string key = read_key(vm, "embed");
 
   Clock clock;
   const Mesh mesh = read_mesh(original);
+  check_watermarkable(mesh);
   Progress progress(vm.count("quiet") > 0, mesh.number_of_vertices());
   const auto embedder = progress.step("building the pyramid", [&] { return cgal_wm::Watermark_embedder<Kernel>(mesh, opt); });
-  const std::string key = vm["key"].as<std::string>();
-  const auto result = progress.step("embedding", [&] {
+  auto result = progress.step("embedding", [&] {
     return vm.count("message") ? embedder.embed_message(key, vm["message"].as<std::string>()) : embedder.embed(key);
   });
   Mesh marked = mesh;
   cgal_wm::set_positions(marked, result.positions);
   const auto dist = progress.step("measuring the distortion", [&] { return cgal_wm::surface_distance(mesh, marked); });
 
-  cgal_wm::write_mesh_atomically(output, marked);
-  std::ostringstream rec;
-  cgal_wm::write_record(rec, result.record);
-  write_text_atomically(record_path, rec.str());
+  cgal_wm::sign_record(result.record, key);
+  const std::string ext = cgal_wm::internal::file_extension(output);
+  cgal_wm::write_files_atomically({{output, [&](std::ostream& os) { cgal_wm::write_mesh(os, ext, marked); }},
+                                   {record_path, [&](std::ostream& os) { cgal_wm::write_record(os, result.record); }}});
 
   const auto& r = result.record;
   if (vm.count("json")) {
@@ -191,7 +293,7 @@ int cmd_embed(const std::vector<std::string>& args)
     j["vertex_max"] = r.max;
     j["unattacked_correlation"] = result.unattacked_correlation;
     j["seconds"] = clock.seconds();
-    std::cout << j.dump() << std::endl;
+    print_json(j);
   } else {
     std::cout << "embedded " << r.bits << " of " << r.requested_bits << " bits"
               << (r.message_bytes ? " (a " + std::to_string(r.message_bytes) + "-byte message)" : std::string())
@@ -203,15 +305,63 @@ int cmd_embed(const std::vector<std::string>& args)
   return 0;
 }
 
+cgal_wm::Watermark_record read_record_file(const std::string& path, const std::string& key)
+{
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw cgal_wm::Io_error("cgal_wm: cannot read the record '" + path + "': no such file");
+  std::ifstream rs(path, std::ios::binary);
+  if (!rs) throw cgal_wm::Io_error("cgal_wm: cannot read the record '" + path + "'");
+  const auto record = cgal_wm::read_record(rs);
+  if (cgal_wm::authenticate_record(record, key) == cgal_wm::Record_authentication::legacy)
+    std::cerr << "cgal_wm: warning: '" << path << "' is a version-1 record without a MAC; its integrity cannot be checked\n";
+  return record;
+}
+
+json detection_json(const cgal_wm::Detection_result& d, double pfa, std::size_t dropped)
+{
+  json j;
+  j["correlation"] = d.correlation;
+  j["bits"] = d.bits;
+  j["erased"] = d.erased;
+  j["p_value"] = d.p_value;
+  j["threshold"] = d.threshold;
+  j["max_pfa"] = pfa;
+  j["detected"] = d.detected;
+  j["message"] = d.message_valid ? json(d.message) : json(nullptr);
+  j["message_readable"] = d.has_message ? json(d.message_valid) : json(nullptr);
+  j["dropped_vertices"] = dropped;
+  j["registered"] = d.registered;
+  if (d.registered) {
+    json t;
+    t["scale"] = d.transform.scale;
+    t["rotation"] = json::array();
+    for (int r = 0; r < 3; ++r)
+      t["rotation"].push_back({d.transform.rotation(r, 0), d.transform.rotation(r, 1), d.transform.rotation(r, 2)});
+    t["translation"] = {d.transform.translation.x(), d.transform.translation.y(), d.transform.translation.z()};
+    j["transform"] = t;
+    j["registration_residual"] = d.registration_residual;
+  }
+  j["resampled"] = d.resampled;
+  if (d.resampled) {
+    j["matched_vertices"] = d.matched;
+    j["projected_vertices"] = d.projected;
+    j["missing_vertices"] = d.missing;
+  }
+  j["stage_seconds"] = {
+      {"registration", d.registration_seconds}, {"resampling", d.resampling_seconds}, {"extraction", d.extraction_seconds}};
+  return j;
+}
+
 int cmd_detect(const std::vector<std::string>& args)
 {
-  const std::string usage = "cgal_wm detect ORIGINAL SUSPECT --key KEY --record FILE [--max-pfa P] [--json]";
-  po::options_description o("detect options");
+  const std::string usage =
+      "cgal_wm detect ORIGINAL SUSPECT (--key-file FILE | --key KEY) --record FILE [--max-pfa P] [--json]";
+  po::options_description o("detect options (the key may also come from the environment variable CGAL_WM_KEY)");
   o.add_options()("original", po::value<std::string>()->required(), "the original (unmarked) mesh")(
-      "suspect", po::value<std::string>()->required(), "the mesh to test")("key", po::value<std::string>()->required(),
-                                                                           "the secret key")(
-      "record", po::value<std::string>()->required(), "the record written by embed")(
-      "max-pfa", po::value<double>()->default_value(1e-6), "false-positive rate of the decision")(
+      "suspect", po::value<std::string>()->required(), "the mesh to test");
+  add_key_options(o);
+  o.add_options()("record", po::value<std::string>()->required(), "the record written by embed")(
+      "max-pfa", po::value<std::string>()->default_value("1e-06"), "false-positive rate of the decision, in (0, 1)")(
       "no-registration", "do not register the suspect onto the original")(
       "no-resampling", "do not resample a suspect whose connectivity differs (it is then refused)")(
       "json", "print one JSON object on stdout");
@@ -221,60 +371,31 @@ int cmd_detect(const std::vector<std::string>& args)
   cgal_wm::Copy_detection_options copy_options;
   copy_options.registration = !vm.count("no-registration");
   copy_options.resampling = !vm.count("no-resampling");
-  const double pfa = vm["max-pfa"].as<double>();
-  if (!(pfa > 0. && pfa < 1.)) throw Usage_error("detect: --max-pfa must lie in (0, 1)");
+  const double pfa = real_option(vm, "detect", "max-pfa", 0., 1., true, true);
+  const std::string key = read_key(vm, "detect");
 
   Clock clock;
-  const std::string record_path = vm["record"].as<std::string>();
-  std::ifstream rs(record_path);
-  if (!rs) throw cgal_wm::Io_error("cgal_wm: cannot read the record '" + record_path + "'");
-  const auto record = cgal_wm::read_record(rs);
+  const auto record = read_record_file(vm["record"].as<std::string>(), key);
   const Mesh original = read_mesh(vm["original"].as<std::string>());
-  const Mesh suspect = read_mesh(vm["suspect"].as<std::string>());
+  cgal_wm::internal::check_input_mesh(original);
+  Mesh suspect = read_mesh(vm["suspect"].as<std::string>());
+  const std::size_t dropped = drop_non_finite_vertices(suspect);
+  check_suspect(suspect);
   Progress progress(vm.count("quiet") > 0, original.number_of_vertices());
   const auto detector =
       progress.step("rebuilding the original's pyramid", [&] { return cgal_wm::Watermark_detector<Kernel>(original, record); });
-  const auto d = progress.step("detecting", [&] {
-    return detector.detect_copy(original, suspect, vm["key"].as<std::string>(), pfa, copy_options);
-  });
+  const auto d = progress.step("detecting", [&] { return detector.detect_copy(original, suspect, key, pfa, copy_options); });
 
   if (vm.count("json")) {
-    json j;
-    j["correlation"] = d.correlation;
-    j["bits"] = d.bits;
-    j["erased"] = d.erased;
-    j["p_value"] = d.p_value;
-    j["threshold"] = d.threshold;
-    j["max_pfa"] = pfa;
-    j["detected"] = d.detected;
-    j["message"] = d.message_valid ? json(d.message) : json(nullptr);
-    j["message_readable"] = d.has_message ? json(d.message_valid) : json(nullptr);
-    j["registered"] = d.registered;
-    if (d.registered) {
-      json t;
-      t["scale"] = d.transform.scale;
-      t["rotation"] = json::array();
-      for (int r = 0; r < 3; ++r)
-        t["rotation"].push_back({d.transform.rotation(r, 0), d.transform.rotation(r, 1), d.transform.rotation(r, 2)});
-      t["translation"] = {d.transform.translation.x(), d.transform.translation.y(), d.transform.translation.z()};
-      j["transform"] = t;
-      j["registration_residual"] = d.registration_residual;
-    }
-    j["resampled"] = d.resampled;
-    if (d.resampled) {
-      j["matched_vertices"] = d.matched;
-      j["projected_vertices"] = d.projected;
-      j["missing_vertices"] = d.missing;
-    }
-    j["stage_seconds"] = {{"registration", d.registration_seconds},
-                          {"resampling", d.resampling_seconds},
-                          {"extraction", d.extraction_seconds}};
+    json j = detection_json(d, pfa, dropped);
     j["seconds"] = clock.seconds();
-    std::cout << j.dump() << std::endl;
+    print_json(j);
   } else {
     std::cout << (d.detected ? "DETECTED" : "not detected") << ": correlation " << d.correlation << " over " << d.bits
               << " bits (" << d.erased << " erased), p-value " << d.p_value << ", threshold " << d.threshold
               << " at false-positive rate " << pfa << "\n";
+    if (dropped)
+      std::cout << "dropped " << dropped << " suspect vertices with non-finite coordinates (treated as missing)\n";
     if (d.registered) std::cout << "registered: scale " << d.transform.scale << ", residual " << d.registration_residual << "\n";
     if (d.resampled)
       std::cout << "resampled: " << d.matched << " vertices matched, " << d.projected << " projected, " << d.missing
@@ -380,7 +501,7 @@ int cmd_info(const std::vector<std::string>& args)
   const std::size_t components = CGAL::Polygon_mesh_processing::connected_components(m, fccmap);
   std::string problem;
   try {
-    cgal_wm::internal::check_input_mesh(m);
+    check_watermarkable(m);
   } catch (const cgal_wm::Error& e) {
     problem = e.what();
   }
@@ -393,11 +514,11 @@ int cmd_info(const std::vector<std::string>& args)
     j["border_edges"] = border;
     j["closed"] = border == 0;
     j["connected_components"] = components;
-    j["diagonal"] = diag;
-    j["largest_side"] = side;
-    j["watermarkable"] = problem.empty() && m.number_of_vertices() >= 64;
+    j["diagonal"] = std::isfinite(diag) ? json(diag) : json(nullptr);
+    j["largest_side"] = std::isfinite(side) ? json(side) : json(nullptr);
+    j["watermarkable"] = problem.empty();
     j["problem"] = problem.empty() ? json(nullptr) : json(problem);
-    std::cout << j.dump() << std::endl;
+    print_json(j);
   } else {
     std::cout << m.number_of_vertices() << " vertices, " << m.number_of_faces() << " faces, " << m.number_of_edges()
               << " edges, " << border << " border edges, " << components << " connected component(s)\n"
@@ -412,11 +533,11 @@ int cmd_info(const std::vector<std::string>& args)
 int main(int argc, char** argv)
 {
   const std::string top = "usage: cgal_wm VERB ...\n"
-                          "  embed   ORIGINAL OUTPUT --key KEY [...]   mark a copy\n"
-                          "  detect  ORIGINAL SUSPECT --key KEY --record FILE [...]   test a copy (exit 0 = detected)\n"
+                          "  embed   ORIGINAL OUTPUT --key-file FILE [...]   mark a copy\n"
+                          "  detect  ORIGINAL SUSPECT --key-file FILE --record FILE [...]   test a copy (exit 0 = detected)\n"
                           "  attack  INPUT OUTPUT [--noise A] [--simplify F] ...  damage a copy (see attack --help)\n"
                           "  info    MESH   describe a mesh\n"
-                          "cgal_wm VERB --help for the options of a verb\n";
+                          "cgal_wm VERB --help for the options of a verb, cgal_wm --version for the version\n";
   if (argc < 2) {
     std::cerr << top;
     return 2;
@@ -432,12 +553,20 @@ int main(int argc, char** argv)
       std::cout << top;
       return 0;
     }
-    std::cerr << "cgal_wm: unknown verb '" << verb << "'\n" << top;
+    if (verb == "--version") {
+      std::cout << "cgal_wm " << CGAL_WM_VERSION << " (record format " << cgal_wm::Watermark_record::current_version
+                << ")\n";
+      return 0;
+    }
+    std::cerr << "cgal_wm: unknown verb '" << verb << "' (embed, detect, attack or info; see cgal_wm --help)\n";
     return 2;
   } catch (const Usage_error& e) {
     std::cerr << "cgal_wm " << e.what() << "\n";
+    return 2;
   } catch (const cgal_wm::Error& e) {
     std::cerr << e.what() << "\n";
+  } catch (const std::bad_alloc&) {
+    std::cerr << "cgal_wm: out of memory\n";
   } catch (const std::exception& e) {
     std::cerr << "cgal_wm: " << e.what() << "\n";
   }

@@ -54,7 +54,7 @@ log "cgal_wm attack $marked $decimated --simplify 0.5 --reorder --similarity (ha
 log "cgal_wm detect $model $decimated --key ... --record $marked.wmrec (registered and resampled automatically)"
 "$tool" detect "$model" "$decimated" --key "$key" --record "$marked.wmrec" || status=$?
 
-log "the noisy copy tested with a wrong key (expected: not detected)"
+log "the noisy copy tested with a wrong key (expected: refused, the record's MAC does not verify)"
 "$tool" detect "$model" "$attacked" --key "not-the-key" --record "$marked.wmrec" || true
 
 if [[ $status -ne 0 ]]; then

@@ -13,6 +13,8 @@ set(CGAL_WM_TEST_SOURCES
   test_payload.cpp
   test_watermark.cpp
   test_registration.cpp
+  test_io.cpp
+  test_record.cpp
 )
 
 add_executable(cgal_wm_tests ${CGAL_WM_TEST_SOURCES})

@@ -41,6 +41,13 @@ public:
   explicit Mismatch_error(const std::string& what) : Error(what) {}
 };
 
+/// \ingroup cgal_wm_errors
+/// A file could not be read or written. The message names the file and the reason.
+class Io_error : public Error {
+public:
+  explicit Io_error(const std::string& what) : Error(what) {}
+};
+
 } // namespace cgal_wm
 
 #endif // CGAL_WM_EXCEPTIONS_H

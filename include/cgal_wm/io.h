@@ -3,75 +3,140 @@
 #define CGAL_WM_IO_H
 
 /// \file io.h
-/// Mesh input and output with clear errors: reading turns CGAL's silent `false` into an
-/// exception that names the file, and writing never leaves a half-written file behind.
+/// Mesh input and output with clear errors: reading turns CGAL's silent `false` (and its
+/// messages on `std::cerr`) into an exception that names the file, and writing is atomic: a
+/// set of files (a marked mesh and its record) is written completely or not at all.
 
 #include <cgal_wm/exceptions.h>
+#include <cgal_wm/internal/file_io.h>
 
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 #include <CGAL/boost/graph/helpers.h>
 
-#include <cstdio>
-#include <filesystem>
+#include <functional>
+#include <sstream>
 #include <string>
-#include <system_error>
+#include <vector>
 
 namespace cgal_wm {
 
 /// \defgroup cgal_wm_io Input and output
+/// `Io_error` (exceptions.h) reports a file that cannot be read or written.
 
 /// \ingroup cgal_wm_io
-/// A file could not be read or written. The message names the file and the reason.
-class Io_error : public Error {
-public:
-  explicit Io_error(const std::string& what) : Error(what) {}
+/// One file of an output set for `write_files_atomically()`: its path and the function that
+/// writes its content to a stream (it may throw, or set the stream's failbit, to fail).
+struct Output_file {
+  std::string path;                        ///< where the file goes
+  std::function<void(std::ostream&)> write; ///< writes the content
 };
 
 /// \ingroup cgal_wm_io
-/// Reads a triangle mesh from `path`; the format follows the extension (.off, .obj, .ply,
-/// .stl, .ts), as in `CGAL::IO::read_polygon_mesh()`.
-/// \throws Io_error if the file is missing or unreadable, and Invalid_mesh_error if it holds no
-///   triangle mesh (empty, non-manifold, or with non-triangular faces).
-template <typename TriangleMesh>
-void read_triangle_mesh(const std::string& path, TriangleMesh& tm)
+/// Writes every file of `files` or none. Each content goes to a temporary file created with
+/// `mkstemp()` in its target's directory (named `.cgal_wm-XXXXXX`, so that any legal target
+/// name works and concurrent runs never share one), is flushed to disk with `fsync()`, and only
+/// when all are complete are they renamed into place, in the order given. On any failure the
+/// temporary files are removed, and so are targets already renamed by this call; files that
+/// existed before are then gone only if they were replaced. A process killed at the wrong
+/// moment can leave a `.cgal_wm-XXXXXX` file, or the first targets renamed and the last not.
+/// \pre the targets are distinct files
+/// \throws Io_error naming the file and the system's reason (missing directory, permission,
+///   full disk, ...).
+inline void write_files_atomically(const std::vector<Output_file>& files)
 {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw Io_error("cgal_wm: cannot read '" + path + "': no such file");
-  clear(tm);
-  if (!CGAL::IO::read_polygon_mesh(path, tm))
-    throw Invalid_mesh_error("cgal_wm: '" + path +
-                             "' could not be read as a polygon mesh (unknown extension, malformed "
-                             "file, or a non-manifold surface)");
-  if (faces(tm).first == faces(tm).second) throw Invalid_mesh_error("cgal_wm: '" + path + "' holds no faces");
-  if (!CGAL::is_triangle_mesh(tm))
-    throw Invalid_mesh_error("cgal_wm: '" + path + "' has non-triangular faces; triangulate it first");
+  internal::Temporary_files tmp;
+  for (const auto& f : files) {
+    std::ostringstream os;
+    os.imbue(std::locale::classic());
+    try {
+      f.write(os);
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw Io_error("cgal_wm: cannot write '" + f.path + "': " + e.what());
+    }
+    if (!os) throw Io_error("cgal_wm: cannot write '" + f.path + "'");
+    tmp.create(f.path, os.str());
+  }
+  tmp.commit();
 }
 
 /// \ingroup cgal_wm_io
-/// Writes `tm` to `path` (format by extension) with 17 significant digits, through a temporary
-/// file in the same directory that is renamed into place only once complete: a failed write
-/// leaves any previous file at `path` untouched.
+/// Writes `tm` to `os` in the format of the file extension `ext` (`.off`, `.obj`, `.ply`,
+/// `.stl`, `.ts`; PLY and STL binary) with 17 significant digits.
+/// \throws Io_error for another extension, or if CGAL's writer fails.
+template <typename TriangleMesh>
+void write_mesh(std::ostream& os, const std::string& ext, const TriangleMesh& tm)
+{
+  const auto np = CGAL::parameters::stream_precision(17);
+  const std::string e = internal::lower_case(ext);
+  const internal::Silence_cerr quiet;
+  bool ok = false;
+  if (e == ".off") {
+    ok = CGAL::IO::write_OFF(os, tm, np);
+  } else if (e == ".obj") {
+    ok = CGAL::IO::write_OBJ(os, tm, np);
+  } else if (e == ".ply") {
+    CGAL::IO::set_mode(os, CGAL::IO::BINARY);
+    ok = CGAL::IO::write_PLY(os, tm, std::string(), np);
+  } else if (e == ".stl") {
+    CGAL::IO::set_mode(os, CGAL::IO::BINARY);
+    ok = CGAL::IO::write_STL(os, tm, np);
+  } else if (e == ".ts") {
+    ok = CGAL::IO::write_GOCAD(os, tm, np);
+  } else {
+    throw Io_error("cgal_wm: cannot write a mesh as '" + ext + "' (use .off, .obj, .ply, .stl or .ts)");
+  }
+  if (!ok) throw Io_error("cgal_wm: the " + e + " writer failed (" + quiet.first_line() + ")");
+}
+
+/// \ingroup cgal_wm_io
+/// Writes `tm` to `path` (format by extension, see `write_mesh()`) atomically, see
+/// `write_files_atomically()`: a failed write leaves any previous file at `path` untouched.
 /// \throws Io_error on failure.
 template <typename TriangleMesh>
 void write_mesh_atomically(const std::string& path, const TriangleMesh& tm)
 {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const std::string ext = target.extension().string();
-  fs::path tmp = target;
-  tmp.replace_filename("." + target.filename().string() + ".tmp" + ext);
-  if (!CGAL::IO::write_polygon_mesh(tmp.string(), tm, CGAL::parameters::stream_precision(17))) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw Io_error("cgal_wm: cannot write '" + path + "' (unknown extension or unwritable directory)");
+  const std::string ext = internal::file_extension(path);
+  write_files_atomically({{path, [&](std::ostream& os) { write_mesh(os, ext, tm); }}});
+}
+
+/// \ingroup cgal_wm_io
+/// Writes `text` to `path` atomically, see `write_files_atomically()`.
+/// \throws Io_error on failure.
+inline void write_text_atomically(const std::string& path, const std::string& text)
+{
+  write_files_atomically({{path, [&](std::ostream& os) { os << text; }}});
+}
+
+/// \ingroup cgal_wm_io
+/// Reads a triangle mesh from `path`; the format follows the extension (.off, .obj, .ply,
+/// .stl, .ts), as in `CGAL::IO::read_polygon_mesh()`. A header (OFF, PLY) that announces more
+/// elements than the file's size can hold is refused before anything is allocated.
+/// \throws Io_error if the path is missing, a directory or unreadable, and Invalid_mesh_error
+///   if it holds no triangle mesh (malformed, empty, non-manifold, or with non-triangular faces).
+template <typename TriangleMesh>
+void read_triangle_mesh(const std::string& path, TriangleMesh& tm)
+{
+  internal::check_readable_mesh_file(path);
+  clear(tm);
+  bool ok = false;
+  {
+    const internal::Silence_cerr quiet;
+    try {
+      ok = CGAL::IO::read_polygon_mesh(path, tm);
+    } catch (const std::bad_alloc&) {
+      throw Invalid_mesh_error("cgal_wm: '" + path + "' is too large to read");
+    } catch (const std::exception& e) {
+      throw Invalid_mesh_error("cgal_wm: '" + path + "' could not be read: " + e.what());
+    }
   }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Io_error("cgal_wm: cannot move the output into place at '" + path + "'");
-  }
+  if (!ok)
+    throw Invalid_mesh_error("cgal_wm: '" + path +
+                             "' could not be read as a polygon mesh (malformed file, or a non-manifold surface)");
+  if (faces(tm).first == faces(tm).second) throw Invalid_mesh_error("cgal_wm: '" + path + "' holds no faces");
+  if (!CGAL::is_triangle_mesh(tm))
+    throw Invalid_mesh_error("cgal_wm: '" + path + "' has non-triangular faces; triangulate it first");
 }
 
 } // namespace cgal_wm

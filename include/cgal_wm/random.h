@@ -31,14 +31,21 @@
 namespace cgal_wm {
 
 /// \ingroup cgal_wm_watermark
-/// 64-bit FNV-1a hash of `bytes`, continuing from `h`.
-inline std::uint64_t fnv1a64(const std::string& bytes, std::uint64_t h = 0xcbf29ce484222325ULL)
+/// 64-bit FNV-1a hash of the `n` bytes at `p`, continuing from `h`.
+inline std::uint64_t fnv1a64(const unsigned char* p, std::size_t n, std::uint64_t h = 0xcbf29ce484222325ULL)
 {
-  for (unsigned char c : bytes) {
-    h ^= c;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
     h *= 0x100000001b3ULL;
   }
   return h;
+}
+
+/// \ingroup cgal_wm_watermark
+/// 64-bit FNV-1a hash of `bytes`, continuing from `h`.
+inline std::uint64_t fnv1a64(const std::string& bytes, std::uint64_t h = 0xcbf29ce484222325ULL)
+{
+  return fnv1a64(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), h);
 }
 
 /// \ingroup cgal_wm_watermark

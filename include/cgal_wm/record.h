@@ -7,14 +7,20 @@
 /// text file; docs/record-format.md describes every line.
 
 #include <cgal_wm/exceptions.h>
+#include <cgal_wm/internal/parse_number.h>
+#include <cgal_wm/internal/sha256.h>
 #include <cgal_wm/random.h>
 
+#include <CGAL/assertions.h>
 #include <CGAL/number_utils.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <iomanip>
 #include <istream>
+#include <iterator>
+#include <locale>
 #include <map>
 #include <ostream>
 #include <sstream>
@@ -48,7 +54,9 @@ struct Marked_vertex {
 /// `read_record()`.
 struct Watermark_record {
   /// The current version of the format.
-  static constexpr int current_version = 1;
+  /// The current version of the format (2: with a MAC; 1 is still read, see
+  /// `authenticate_record()`).
+  static constexpr int current_version = 2;
 
   int version = current_version;
   std::size_t vertices = 0;            ///< vertex count of the original
@@ -71,6 +79,8 @@ struct Watermark_record {
   double rms = 0.;                     ///< RMS vertex displacement / diagonal (information)
   double max = 0.;                     ///< largest vertex displacement / diagonal (information)
   std::vector<Marked_vertex> marked;   ///< the marked coarse vertices, in bit order
+  /// HMAC-SHA-256 of the other fields (64 hex digits), set by `sign_record()`; empty if unsigned
+  std::string mac;
 };
 
 /// \ingroup cgal_wm_watermark
@@ -81,10 +91,9 @@ std::uint64_t mesh_digest(const std::vector<Point>& positions, const std::vector
 {
   std::uint64_t h = 0xcbf29ce484222325ULL;
   auto feed = [&h](std::uint64_t x, int bytes) {
-    for (int i = 0; i < bytes; ++i) {
-      h ^= (x >> (8 * i)) & 0xffu;
-      h *= 0x100000001b3ULL;
-    }
+    unsigned char b[8];
+    for (int i = 0; i < bytes; ++i) b[i] = static_cast<unsigned char>(x >> (8 * i));
+    h = fnv1a64(b, std::size_t(bytes), h);
   };
   for (const auto& p : positions)
     for (int c = 0; c < 3; ++c) {
@@ -129,12 +138,12 @@ inline std::string from_hex(const std::string& hex)
   return out;
 }
 
-} // namespace internal
-
-/// \ingroup cgal_wm_watermark
-/// Writes `r` in the text format of docs/record-format.md (doubles with 17 significant digits).
-inline void write_record(std::ostream& os, const Watermark_record& r)
+// Every line of the record before `mac` and `end`: the text the MAC is computed over. Doubles
+// carry 17 significant digits, so a record read back serialises to the same text.
+inline std::string record_body(const Watermark_record& r)
 {
+  std::ostringstream os;
+  os.imbue(std::locale::classic());
   os << "cgal_wm-record " << r.version << "\n" << std::setprecision(17);
   os << "vertices " << r.vertices << "\n"
      << "faces " << r.faces << "\n"
@@ -158,95 +167,135 @@ inline void write_record(std::ostream& os, const Watermark_record& r)
      << "max " << r.max << "\n"
      << "marked " << r.marked.size() << "\n";
   for (const auto& m : r.marked) os << "v " << m.vertex << " " << m.min_edge << " " << m.bits << "\n";
-  os << "end\n";
+  return os.str();
 }
 
-/// \ingroup cgal_wm_watermark
-/// Reads a record written by `write_record()`.
-/// \throws Record_error naming the line for anything malformed or an unsupported version.
-inline Watermark_record read_record(std::istream& is)
+// The record's fields once the `key value` lines are collected; throws Record_error naming
+// the first field that is missing, malformed or out of range.
+class Record_fields {
+public:
+  explicit Record_fields(const std::map<std::string, std::string>& kv) : kv_(kv) {}
+
+  bool has(const char* k) const { return kv_.count(k) > 0; }
+  const std::string& text(const char* k) const
+  {
+    const auto it = kv_.find(k);
+    if (it == kv_.end()) throw Record_error(std::string("cgal_wm: watermark record lacks the field '") + k + "'");
+    return it->second;
+  }
+  std::size_t count(const char* k, std::uint64_t max = UINT32_MAX) const
+  {
+    std::uint64_t v = 0;
+    if (!parse_unsigned(text(k), v, max)) throw bad(k, "a whole number");
+    return static_cast<std::size_t>(v);
+  }
+  double real(const char* k, double lo, double hi) const
+  {
+    double v = 0.;
+    if (!parse_real(text(k), v) || v < lo || v > hi) throw bad(k, "a finite number in range");
+    return v;
+  }
+  std::uint64_t hex64(const char* k) const
+  {
+    std::uint64_t v = 0;
+    if (text(k).size() != 16 || !parse_unsigned(text(k), v, UINT64_MAX, 16)) throw bad(k, "16 hex digits");
+    return v;
+  }
+
+private:
+  static Record_error bad(const char* k, const char* what)
+  {
+    return Record_error(std::string("cgal_wm: watermark record: the field '") + k + "' must be " + what);
+  }
+  const std::map<std::string, std::string>& kv_;
+};
+
+inline void read_record_fields(const Record_fields& f, Watermark_record& r)
 {
-  Watermark_record r;
-  std::string line;
-  std::size_t lineno = 0;
-  auto fail = [&](const std::string& why) -> Record_error {
+  r.vertices = f.count("vertices");
+  r.faces = f.count("faces");
+  r.original_digest = f.hex64("original_digest");
+  r.largest_side = f.real("largest_side", 1e-300, 1e300);
+  r.diagonal = f.real("diagonal", 1e-300, 1e300);
+  r.pyramid_coarse_vertices = f.count("pyramid_coarse_vertices");
+  r.min_triangle_angle = f.real("min_triangle_angle", 0., 60.);
+  r.max_normal_change = f.real("max_normal_change", 0., 180.);
+  r.level = f.count("level");
+  const std::string& loop = f.text("loop");
+  if (loop != "closed" && loop != "open") throw Record_error("cgal_wm: watermark record: loop must be open or closed");
+  r.closed_loop = loop == "closed";
+  r.strength = f.real("strength", 1e-300, 1e300);
+  r.threshold = f.real("threshold", 0., 1.);
+  r.bits = f.count("bits");
+  r.requested_bits = f.count("requested_bits");
+  r.message_bytes = f.count("message_bytes", 255);
+  const std::string& hex = f.text("message_hex");
+  if (hex != "-") r.message = from_hex(hex);
+  if (r.message.size() != r.message_bytes) throw Record_error("cgal_wm: watermark record: message length mismatch");
+  r.extractor = f.text("extractor");
+  r.rms = f.real("rms", 0., 1e300);
+  r.max = f.real("max", 0., 1e300);
+  if (f.has("mac")) {
+    r.mac = f.text("mac");
+    if (r.mac.size() != 64 || r.mac.find_first_not_of("0123456789abcdef") != std::string::npos)
+      throw Record_error("cgal_wm: watermark record: the field 'mac' must be 64 lower-case hex digits");
+  }
+}
+
+// Reads one `v i lm c` line; false if malformed.
+inline bool read_marked_vertex(std::istringstream& ls, Marked_vertex& m)
+{
+  std::string i, lm, c, extra;
+  std::uint64_t vi = 0, ci = 0;
+  if (!(ls >> i >> lm >> c) || (ls >> extra)) return false;
+  return parse_unsigned(i, vi, UINT32_MAX - 1) && parse_real(lm, m.min_edge) && m.min_edge > 0. &&
+         parse_unsigned(c, ci, 3) && ci >= 1 && (m.vertex = std::uint32_t(vi), m.bits = unsigned(ci), true);
+}
+
+// Collects the lines after the format line into `kv` and `r.marked`, up to `end`.
+inline void read_record_lines(std::istream& is, std::size_t& lineno, Watermark_record& r,
+                              std::map<std::string, std::string>& kv)
+{
+  auto fail = [&](const std::string& why) {
     return Record_error("cgal_wm: watermark record, line " + std::to_string(lineno) + ": " + why);
   };
-  if (!std::getline(is, line)) throw Record_error("cgal_wm: the watermark record is empty");
-  ++lineno;
-  {
-    std::istringstream ls(line);
-    std::string magic;
-    int version = 0;
-    if (!(ls >> magic >> version) || magic != "cgal_wm-record") throw fail("not a cgal_wm watermark record");
-    if (version != Watermark_record::current_version)
-      throw fail("record version " + std::to_string(version) + " is not supported (this library reads version " +
-                 std::to_string(Watermark_record::current_version) + ")");
-    r.version = version;
-  }
-  std::map<std::string, std::string> kv;
-  std::size_t marked_count = 0;
-  bool have_marked = false, ended = false;
-  while (std::getline(is, line)) {
+  static const char* const known[] = {"vertices", "faces", "original_digest", "largest_side", "diagonal",
+                                      "pyramid_coarse_vertices", "min_triangle_angle", "max_normal_change",
+                                      "level", "loop", "strength", "threshold", "bits", "requested_bits",
+                                      "message_bytes", "message_hex", "extractor", "rms", "max", "marked", "mac"};
+  std::string line;
+  bool ended = false;
+  while (!ended && std::getline(is, line)) {
     ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     std::istringstream ls(line);
-    std::string key;
+    std::string key, value, extra;
     ls >> key;
     if (key == "end") {
       ended = true;
-      break;
-    }
-    if (key == "v") {
+    } else if (key == "v") {
       Marked_vertex m;
-      if (!(ls >> m.vertex >> m.min_edge >> m.bits) || m.bits < 1 || m.bits > 3 || !(m.min_edge > 0.))
-        throw fail("malformed marked vertex line");
+      if (!kv.count("marked") || kv.count("mac") || !read_marked_vertex(ls, m)) throw fail("malformed marked vertex line");
       r.marked.push_back(m);
-      continue;
+    } else {
+      if (!(ls >> value)) throw fail("missing value for '" + key + "'");
+      if (ls >> extra) throw fail("junk after the value of '" + key + "'");
+      if (std::find(std::begin(known), std::end(known), key) == std::end(known)) throw fail("unknown field '" + key + "'");
+      if (!kv.emplace(key, value).second) throw fail("the field '" + key + "' appears twice");
     }
-    std::string value;
-    if (!(ls >> value)) throw fail("missing value for '" + key + "'");
-    if (key == "marked") {
-      have_marked = true;
-      marked_count = std::stoul(value);
-      continue;
-    }
-    kv[key] = value;
   }
   if (!ended) throw Record_error("cgal_wm: watermark record is truncated (no 'end' line)");
-  auto need = [&](const char* k) -> const std::string& {
-    const auto it = kv.find(k);
-    if (it == kv.end()) throw Record_error(std::string("cgal_wm: watermark record lacks the field '") + k + "'");
-    return it->second;
-  };
-  try {
-    r.vertices = std::stoul(need("vertices"));
-    r.faces = std::stoul(need("faces"));
-    r.original_digest = std::stoull(need("original_digest"), nullptr, 16);
-    r.largest_side = std::stod(need("largest_side"));
-    r.diagonal = std::stod(need("diagonal"));
-    r.pyramid_coarse_vertices = std::stoul(need("pyramid_coarse_vertices"));
-    r.min_triangle_angle = std::stod(need("min_triangle_angle"));
-    r.max_normal_change = std::stod(need("max_normal_change"));
-    r.level = std::stoul(need("level"));
-    const std::string& loop = need("loop");
-    if (loop != "closed" && loop != "open") throw Record_error("cgal_wm: watermark record: loop must be open or closed");
-    r.closed_loop = loop == "closed";
-    r.strength = std::stod(need("strength"));
-    r.threshold = std::stod(need("threshold"));
-    r.bits = std::stoul(need("bits"));
-    r.requested_bits = std::stoul(need("requested_bits"));
-    r.message_bytes = std::stoul(need("message_bytes"));
-    const std::string& hex = need("message_hex");
-    if (hex != "-") r.message = internal::from_hex(hex);
-    if (r.message.size() != r.message_bytes) throw Record_error("cgal_wm: watermark record: message length mismatch");
-    r.extractor = need("extractor");
-    r.rms = std::stod(need("rms"));
-    r.max = std::stod(need("max"));
-  } catch (const std::logic_error&) {
-    throw Record_error("cgal_wm: watermark record has a field that is not a number");
+  while (std::getline(is, line)) {
+    ++lineno;
+    if (line.find_first_not_of(" \t\r") != std::string::npos && line[0] != '#') throw fail("text after 'end'");
   }
-  if (!have_marked || marked_count != r.marked.size())
+}
+
+// Consistency of the fields with each other.
+inline void check_record(const Record_fields& f, const Watermark_record& r)
+{
+  if (f.count("marked") != r.marked.size())
     throw Record_error("cgal_wm: watermark record: the marked vertex list does not match its count");
   std::size_t total = 0;
   for (const auto& m : r.marked) {
@@ -254,9 +303,105 @@ inline Watermark_record read_record(std::istream& is)
     total += m.bits;
   }
   if (total != r.bits) throw Record_error("cgal_wm: watermark record: marked vertices carry a different bit count");
-  if (r.extractor != "sign" && r.extractor != "differential") throw Record_error("cgal_wm: watermark record: unknown extractor '" + r.extractor + "'");
-  if (r.level < r.pyramid_coarse_vertices || r.level >= r.vertices)
+  if (r.extractor != "sign" && r.extractor != "differential")
+    throw Record_error("cgal_wm: watermark record: unknown extractor '" + r.extractor + "'");
+  if (r.level < r.pyramid_coarse_vertices || r.level >= r.vertices || r.pyramid_coarse_vertices < 4)
     throw Record_error("cgal_wm: watermark record: inconsistent levels");
+}
+
+// The MAC key of an owner's key: HMAC-SHA-256(key, "cgal_wm record MAC"), so that the key that
+// drives the watermark is never used directly for another purpose.
+inline std::string record_mac_hex(const Watermark_record& r, const std::string& key)
+{
+  const std::string mac_key = digest_bytes(hmac_sha256(key, "cgal_wm record MAC"));
+  return to_hex(digest_bytes(hmac_sha256(mac_key, record_body(r))));
+}
+
+} // namespace internal
+
+/// \ingroup cgal_wm_watermark
+/// Writes `r` in the text format of docs/record-format.md (doubles with 17 significant digits),
+/// with its `mac` line when `r.mac` is set (see `sign_record()`).
+inline void write_record(std::ostream& os, const Watermark_record& r)
+{
+  os << internal::record_body(r);
+  if (!r.mac.empty()) os << "mac " << r.mac << "\n";
+  os << "end\n";
+}
+
+/// \ingroup cgal_wm_watermark
+/// Sets `r.mac` to the HMAC-SHA-256 of the record's fields under a key derived from the
+/// owner's `key` (the key the watermark was embedded with), and `r.version` to the current
+/// version. Call it last: any later change of a field invalidates the MAC.
+/// \pre `key` is not empty
+inline void sign_record(Watermark_record& r, const std::string& key)
+{
+  CGAL_precondition(!key.empty());
+  r.version = Watermark_record::current_version;
+  r.mac = internal::record_mac_hex(r, key);
+}
+
+/// \ingroup cgal_wm_watermark
+/// What `authenticate_record()` could establish.
+enum class Record_authentication {
+  authentic, ///< the MAC matches: the fields are those written by the key's owner
+  legacy     ///< a version-1 record, which has no MAC: nothing could be checked
+};
+
+/// \ingroup cgal_wm_watermark
+/// Checks the MAC of a record read with `read_record()` against the owner's `key`.
+/// \throws Record_error if a current-version record has no MAC or a MAC that does not match:
+///   the record was altered, or `key` is not the key it was written with.
+inline Record_authentication authenticate_record(const Watermark_record& r, const std::string& key)
+{
+  if (r.version < 2) return Record_authentication::legacy;
+  if (r.mac.empty()) throw Record_error("cgal_wm: the watermark record carries no MAC");
+  const std::string expected = internal::record_mac_hex(r, key);
+  unsigned char diff = expected.size() == r.mac.size() ? 0 : 1;
+  for (std::size_t i = 0; i < expected.size() && i < r.mac.size(); ++i) diff |= (expected[i] ^ r.mac[i]);
+  if (diff)
+    throw Record_error("cgal_wm: the watermark record's MAC does not match: the record was altered, or it was "
+                       "written with another key");
+  return Record_authentication::authentic;
+}
+
+/// \ingroup cgal_wm_watermark
+/// Reads a record written by `write_record()`, of version 1 or 2. Empty lines and lines
+/// starting with `#` are skipped anywhere, also before the format line. The MAC, if any, is
+/// read into `mac` but not checked: call `authenticate_record()` for that.
+/// \throws Record_error naming the line or field for anything malformed (a number with
+///   trailing text, a duplicate or unknown field, text after `end`), inconsistent, or of an
+///   unsupported version.
+inline Watermark_record read_record(std::istream& is)
+{
+  Watermark_record r;
+  std::string line;
+  std::size_t lineno = 0;
+  for (;;) {
+    if (!std::getline(is, line)) throw Record_error("cgal_wm: the watermark record is empty");
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!line.empty() && line[0] != '#') break;
+  }
+  {
+    std::istringstream ls(line);
+    std::string magic, version, extra;
+    std::uint64_t v = 0;
+    if (!(ls >> magic >> version) || magic != "cgal_wm-record" || (ls >> extra) ||
+        !internal::parse_unsigned(version, v, 1000000))
+      throw Record_error("cgal_wm: watermark record, line " + std::to_string(lineno) + ": not a cgal_wm watermark record");
+    if (v < 1 || v > std::uint64_t(Watermark_record::current_version))
+      throw Record_error("cgal_wm: watermark record version " + std::to_string(v) +
+                         " is not supported (this library reads versions 1 to " +
+                         std::to_string(Watermark_record::current_version) + ")");
+    r.version = int(v);
+  }
+  std::map<std::string, std::string> kv;
+  internal::read_record_lines(is, lineno, r, kv);
+  if (r.version < 2 && kv.count("mac")) throw Record_error("cgal_wm: watermark record: a version-1 record has no 'mac'");
+  const internal::Record_fields fields(kv);
+  internal::read_record_fields(fields, r);
+  internal::check_record(fields, r);
   return r;
 }
 

@@ -24,15 +24,19 @@ for k in bits requested_bits marked_vertices coarse_vertices rms max seconds; do
   check "embed --json has \"$k\"" grep -q "\"$k\":" "$work/out"
 done
 check "record written next to the output" test -s "$work/marked.off.wmrec"
-check "record starts with its format line" grep -q '^cgal_wm-record 1$' "$work/marked.off.wmrec"
+check "record starts with its format line" grep -q '^cgal_wm-record 2$' "$work/marked.off.wmrec"
+check "record carries a MAC" grep -q '^mac [0-9a-f]\{64\}$' "$work/marked.off.wmrec"
 s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key k1 --record "$work/marked.off.wmrec" --json)
 check "detect exits 0 when detected" test "$s" -eq 0
 for k in correlation bits erased p_value threshold detected message seconds; do
   check "detect --json has \"$k\"" grep -q "\"$k\":" "$work/out"
 done
 check "detected is true" grep -q '"detected":true' "$work/out"
+s=$(status_of "$tool" detect "$work/original.off" "$work/original.off" --key k1 --record "$work/marked.off.wmrec")
+check "detect exits 1 when not detected (the unmarked original)" test "$s" -eq 1
 s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key wrong --record "$work/marked.off.wmrec")
-check "detect exits 1 when not detected" test "$s" -eq 1
+check "a wrong key is refused by the record's MAC" test "$s" -eq 3
+check "a wrong key: one line saying why" grep -q "MAC does not match" "$work/err"
 
 # a message round trip
 s=$(status_of "$tool" embed "$work/original.off" "$work/msg.off" --key k2 --message "(c) ACME" --threshold 0.02 --record "$work/msg.rec")
@@ -99,7 +103,10 @@ for bad in "--crop w+" "--simplify 0" "--simplify 1.5" "--lambda 2 --smooth 1" "
 done
 s=$(status_of "$tool" frobnicate)
 check "unknown verb is an error" test "$s" -ge 2
-check "no temporary files left behind" test -z "$(find "$work" -name '.*.tmp*')"
+check "no temporary files left behind" test -z "$(find "$work" -name '.cgal_wm-*')"
+
+# every class of bad input, through the command (see bad_input.sh)
+bash "$(dirname "${BASH_SOURCE[0]}")/bad_input.sh" "$tool" "$work" || failures=$((failures + 1))
 
 echo "cli: $passes passed, $failures failed"
 test "$failures" -eq 0

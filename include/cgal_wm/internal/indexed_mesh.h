@@ -14,8 +14,11 @@
 #include <CGAL/boost/graph/iterator.h>
 #include <CGAL/boost/graph/properties.h>
 
+#include <CGAL/number_utils.h>
+
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -71,8 +74,63 @@ std::vector<Face_indices> read_faces(const FaceGraph& tm, const VertexIndexMap& 
   return out;
 }
 
-// Checks what every algorithm of the library needs of an input mesh and throws
+// Coordinates of input meshes must lie within this magnitude, and the largest side of the
+// bounding box at or above its inverse: beyond, squared areas and cotangent weights overflow
+// or underflow doubles. Rescale the model first.
+constexpr double max_coordinate = 1e30;
+
+// Checks the geometry every algorithm needs: finite coordinates within +-max_coordinate, an
+// extent of at least 1/max_coordinate, no zero-length edge and no zero-area face. Throws
 // Invalid_mesh_error naming the first problem found.
+template <typename FaceGraph, typename VertexPointMap>
+void check_input_geometry(const FaceGraph& tm, const VertexPointMap& vpm)
+{
+  double lo[3] = {0., 0., 0.}, hi[3] = {0., 0., 0.};
+  bool first = true;
+  for (auto v : vertices(tm)) {
+    const auto& p = get(vpm, v);
+    for (int c = 0; c < 3; ++c) {
+      const double x = CGAL::to_double(p[c]);
+      if (!std::isfinite(x))
+        throw Invalid_mesh_error("cgal_wm: the mesh has a vertex with a non-finite coordinate (NaN or infinity)");
+      if (std::abs(x) > max_coordinate)
+        throw Invalid_mesh_error("cgal_wm: the mesh has a coordinate beyond 1e30 in magnitude; rescale it first");
+      lo[c] = first ? x : std::min(lo[c], x);
+      hi[c] = first ? x : std::max(hi[c], x);
+    }
+    first = false;
+  }
+  const double side = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  if (!(side >= 1. / max_coordinate))
+    throw Invalid_mesh_error("cgal_wm: the mesh has no extent (all vertices coincide) or is smaller than 1e-30; "
+                             "rescale it first");
+  for (auto e : edges(tm)) {
+    const auto h = halfedge(e, tm);
+    if (get(vpm, source(h, tm)) == get(vpm, target(h, tm)))
+      throw Invalid_mesh_error("cgal_wm: the mesh has a zero-length edge; remove it first (e.g. "
+                               "CGAL::Polygon_mesh_processing::remove_degenerate_edges)");
+  }
+  std::size_t degenerate = 0;
+  for (auto f : faces(tm)) {
+    const auto h = halfedge(f, tm);
+    const auto &p = get(vpm, source(h, tm)), &q = get(vpm, target(h, tm)), &r = get(vpm, target(next(h, tm), tm));
+    double u[3], w[3];
+    for (int c = 0; c < 3; ++c) {
+      u[c] = (CGAL::to_double(q[c]) - CGAL::to_double(p[c])) / side;
+      w[c] = (CGAL::to_double(r[c]) - CGAL::to_double(p[c])) / side;
+    }
+    if (u[1] * w[2] - u[2] * w[1] == 0. && u[2] * w[0] - u[0] * w[2] == 0. && u[0] * w[1] - u[1] * w[0] == 0.)
+      ++degenerate;
+  }
+  if (degenerate)
+    throw Invalid_mesh_error("cgal_wm: the mesh has " + std::to_string(degenerate) +
+                             " zero-area faces (collinear vertices); remove them first (e.g. "
+                             "CGAL::Polygon_mesh_processing::remove_degenerate_faces)");
+}
+
+// Checks what every algorithm of the library needs of an input mesh (connectivity, then
+// check_input_geometry() with the mesh's internal point map) and throws Invalid_mesh_error
+// naming the first problem found.
 template <typename FaceGraph>
 void check_input_mesh(const FaceGraph& tm)
 {
@@ -104,6 +162,7 @@ void check_input_mesh(const FaceGraph& tm)
     throw Invalid_mesh_error("cgal_wm: the mesh has " + std::to_string(non_manifold) +
                              " non-manifold vertices; repair it first (e.g. "
                              "CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices)");
+  check_input_geometry(tm, get(CGAL::vertex_point, tm));
 }
 
 // Builds a Surface_mesh whose vertex i is vertex i of the indexed input. Throws when the faces

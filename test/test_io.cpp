@@ -1,0 +1,175 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+// Reading and writing files, and the input checks every algorithm relies on.
+
+#include "test_util.h"
+
+#include <cgal_wm/internal/indexed_mesh.h>
+#include <cgal_wm/io.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using test::Mesh;
+using test::Point;
+
+namespace {
+
+// A fresh empty directory, removed with its content at the end of the test.
+struct Scratch_dir {
+  fs::path path;
+  Scratch_dir()
+  {
+    std::string t = (fs::temp_directory_path() / "cgal_wm_test_io.XXXXXX").string();
+    REQUIRE(::mkdtemp(&t[0]) != nullptr);
+    path = t;
+  }
+  ~Scratch_dir()
+  {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::string operator/(const std::string& name) const { return (path / name).string(); }
+  std::size_t entries() const { return std::size_t(std::distance(fs::directory_iterator(path), fs::directory_iterator())); }
+};
+
+std::string slurp(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+void scale(Mesh& m, double s)
+{
+  for (auto v : m.vertices()) {
+    const Point& p = m.point(v);
+    m.point(v) = Point(p.x() * s, p.y() * s, p.z() * s);
+  }
+}
+
+} // namespace
+
+TEST_CASE("an output set is written completely or not at all", "[io]")
+{
+  const Scratch_dir dir;
+  const Mesh head = test::load("head");
+  cgal_wm::write_files_atomically({{dir / "a.off", [&](std::ostream& os) { cgal_wm::write_mesh(os, ".off", head); }},
+                                   {dir / "a.rec", [](std::ostream& os) { os << "record\n"; }}});
+  Mesh back;
+  cgal_wm::read_triangle_mesh(dir / "a.off", back);
+  CHECK(back.number_of_vertices() == head.number_of_vertices());
+  CHECK(slurp(dir / "a.rec") == "record\n");
+  CHECK(dir.entries() == 2); // no temporary file left
+
+  // the second file cannot be written: neither is, and the previous pair is untouched
+  const std::string before = slurp(dir / "a.off");
+  CHECK_THROWS_WITH(cgal_wm::write_files_atomically(
+                        {{dir / "a.off", [](std::ostream& os) { os << "new mesh"; }},
+                         {dir / "missing/a.rec", [](std::ostream& os) { os << "new record"; }}}),
+                    Catch::Contains("does not exist"));
+  CHECK(slurp(dir / "a.off") == before);
+  CHECK(slurp(dir / "a.rec") == "record\n");
+  CHECK(dir.entries() == 2);
+  // a writer that fails leaves nothing either
+  CHECK_THROWS_AS(cgal_wm::write_files_atomically(
+                      {{dir / "b.off", [](std::ostream& os) { os << "x"; }},
+                       {dir / "b.rec", [](std::ostream& os) { os.setstate(std::ios::failbit); }}}),
+                  cgal_wm::Io_error);
+  CHECK(dir.entries() == 2);
+  CHECK_THROWS_WITH(cgal_wm::write_mesh_atomically(dir / "c.xyz", head), Catch::Contains(".xyz"));
+  CHECK_THROWS_WITH(cgal_wm::write_text_atomically(dir.path.string(), "x"), Catch::Contains("directory"));
+  CHECK(dir.entries() == 2);
+}
+
+TEST_CASE("a legal 250-character file name can be written", "[io]")
+{
+  const Scratch_dir dir;
+  const std::string name = std::string(246, 'n') + ".off";
+  REQUIRE(name.size() == 250);
+  cgal_wm::write_mesh_atomically(dir / name, test::load("head"));
+  CHECK(fs::is_regular_file(dir / name));
+  CHECK(dir.entries() == 1);
+  const auto perms = fs::status(dir / name).permissions();
+  CHECK((perms & fs::perms::owner_read) != fs::perms::none); // not mkstemp's 0600 only, umask applies
+}
+
+TEST_CASE("every mesh format round-trips through the atomic writer", "[io]")
+{
+  const Scratch_dir dir;
+  const Mesh head = test::load("head");
+  for (const std::string ext : {".off", ".obj", ".ply", ".stl", ".ts"}) {
+    INFO(ext);
+    cgal_wm::write_mesh_atomically(dir / ("m" + ext), head);
+    Mesh back;
+    cgal_wm::read_triangle_mesh(dir / ("m" + ext), back);
+    CHECK(back.number_of_faces() == head.number_of_faces());
+  }
+}
+
+TEST_CASE("unreadable mesh files get one clear error, not a crash or CGAL's messages", "[io]")
+{
+  const Scratch_dir dir;
+  Mesh m;
+  CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "missing.off", m), Catch::Contains("no such file"));
+  CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir.path.string(), m), Catch::Contains("is a directory"));
+  std::ofstream(dir / "huge.off") << "OFF\n2000000000 2000000000 0\n0 0 0\n";
+  std::ofstream(dir / "huge.ply") << "ply\nformat ascii 1.0\nelement vertex 2000000000\nproperty float x\n"
+                                     "property float y\nproperty float z\nelement face 1\n"
+                                     "property list uchar int vertex_indices\nend_header\n0 0 0\n";
+  std::ofstream(dir / "junk.off") << "OFF\n3 1 0\n0 0 0\n1 0 zero\n";
+  std::ofstream(dir / "mesh.txt") << "OFF\n";
+  std::ostringstream captured;
+  auto* old = std::cerr.rdbuf(captured.rdbuf());
+  const auto t0 = std::chrono::steady_clock::now();
+  CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "huge.off", m), Catch::Contains("announces 2000000000 vertices"));
+  CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "huge.ply", m), Catch::Contains("announces 2000000000 vertices"));
+  CHECK_THROWS_AS(cgal_wm::read_triangle_mesh(dir / "junk.off", m), cgal_wm::Invalid_mesh_error);
+  CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "mesh.txt", m), Catch::Contains("unknown extension"));
+  std::cerr.rdbuf(old);
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.);
+  CHECK(captured.str().empty());
+}
+
+TEST_CASE("input checks accept the test meshes and refuse degenerate geometry", "[io][check]")
+{
+  for (const auto& name : test::all_meshes()) {
+    INFO(name);
+    CHECK_NOTHROW(cgal_wm::internal::check_input_mesh(test::load(name)));
+  }
+  const Mesh head = test::load("head");
+  auto refused = [](const Mesh& m, const char* why) {
+    CHECK_THROWS_WITH(cgal_wm::internal::check_input_mesh(m), Catch::Contains(why));
+  };
+  Mesh m = head;
+  scale(m, 1e100);
+  refused(m, "beyond 1e30");
+  m = head;
+  scale(m, 1e-100);
+  refused(m, "no extent");
+  m = head;
+  scale(m, 1e20); // large but representable: accepted
+  CHECK_NOTHROW(cgal_wm::internal::check_input_mesh(m));
+  m = head;
+  m.point(*m.vertices().begin()) = Point(std::numeric_limits<double>::quiet_NaN(), 0., 0.);
+  refused(m, "non-finite");
+  m = head;
+  m.point(*m.vertices().begin()) = Point(std::numeric_limits<double>::infinity(), 0., 0.);
+  refused(m, "non-finite");
+  m = head;
+  for (auto v : m.vertices()) m.point(v) = Point(1., 2., 3.);
+  refused(m, "no extent");
+  m = head;
+  int k = 0;
+  for (auto v : m.vertices()) m.point(v) = Point(k, 2. * k, 3. * k), ++k;
+  refused(m, "zero-area faces");
+  m = head;
+  const auto h = *m.halfedges().begin();
+  m.point(m.target(h)) = m.point(m.source(h));
+  refused(m, "zero-length edge");
+}

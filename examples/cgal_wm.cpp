@@ -48,6 +48,9 @@ struct Usage_error : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Thrown once --help has been printed: exit status 0, nothing else done.
+struct Help_shown {};
+
 class Clock {
 public:
   double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
@@ -159,7 +162,7 @@ po::variables_map parse(const std::string& verb, const std::vector<std::string>&
     po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
     if (vm.count("help")) {
       std::cout << "usage: " << usage << "\n\n" << opts << "\n";
-      std::exit(0);
+      throw Help_shown();
     }
     po::notify(vm);
   } catch (const po::error& e) {
@@ -530,7 +533,13 @@ int cmd_info(const std::vector<std::string>& args)
 
 } // namespace
 
-int main(int argc, char** argv)
+// The fuzz target of the option parsing (fuzz/fuzz_options.cpp) includes this file with
+// CGAL_WM_MAIN defined to another name.
+#ifndef CGAL_WM_MAIN
+#define CGAL_WM_MAIN main
+#endif
+
+int CGAL_WM_MAIN(int argc, char** argv)
 {
   const std::string top = "usage: cgal_wm VERB ...\n"
                           "  embed   ORIGINAL OUTPUT --key-file FILE [...]   mark a copy\n"
@@ -560,6 +569,8 @@ int main(int argc, char** argv)
     }
     std::cerr << "cgal_wm: unknown verb '" << verb << "' (embed, detect, attack or info; see cgal_wm --help)\n";
     return 2;
+  } catch (const Help_shown&) {
+    return 0;
   } catch (const Usage_error& e) {
     std::cerr << "cgal_wm " << e.what() << "\n";
     return 2;

@@ -6,7 +6,7 @@ CGAL_WM_REQUIRED_PACKAGES=(
   libcgal-dev libeigen3-dev libboost-dev libboost-program-options-dev
   catch2 libgmp-dev libmpfr-dev cmake g++ nlohmann-json3-dev
 )
-CGAL_WM_OPTIONAL_PACKAGES=(ccache)
+CGAL_WM_OPTIONAL_PACKAGES=(ccache clang libclang-rt-14-dev)
 
 log()  { printf '==> %s\n' "$*"; }
 warn() { printf 'warning: %s\n' "$*" >&2; }

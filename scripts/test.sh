@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Configure, build and run the unit tests, then check that an installed
-# copy of the library can be consumed through find_package().
+# Configure, build and run the unit tests, run them again under ASan + UBSan and fuzz the
+# readers and the command (scripts/sanitize.sh), then check that an installed copy of the
+# library can be consumed through find_package().
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -33,6 +34,10 @@ step="unit tests"
 log "running unit tests"
 ctest --test-dir "$build" --output-on-failure
 
+step="sanitizers and fuzzing"
+log "sanitizer and fuzzing step (scripts/sanitize.sh)"
+bash scripts/sanitize.sh
+
 step="install"
 log "installing into $prefix"
 rm -rf "$prefix"
@@ -52,4 +57,4 @@ log "running the consumer"
 "$consumer/app"
 
 trap - ERR
-printf '\ntest.sh: OK (unit tests passed, installed package usable)\n'
+printf '\ntest.sh: OK (unit tests passed, sanitized and fuzzed, installed package usable)\n'

@@ -24,6 +24,15 @@ target_compile_definitions(cgal_wm_tests PRIVATE
   CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")
 cgal_wm_enable_warnings(cgal_wm_tests)
 
+# The fast subset that scripts/sanitize.sh builds and runs with ASan + UBSan; not part of
+# the default build.
+add_executable(cgal_wm_tests_fast EXCLUDE_FROM_ALL
+  test_relaxation.cpp test_pyramid.cpp test_statistics.cpp test_payload.cpp test_io.cpp test_record.cpp)
+target_link_libraries(cgal_wm_tests_fast PRIVATE cgal_wm::cgal_wm cgal_wm_catch_main)
+target_compile_definitions(cgal_wm_tests_fast PRIVATE
+  CGAL_WM_TEST_DATA_DIR="${CGAL_WM_TEST_DATA_DIR}"
+  CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")
+
 # One ctest entry per TEST_CASE.
 catch_discover_tests(cgal_wm_tests)
 

@@ -124,6 +124,11 @@ TEST_CASE("unreadable mesh files get one clear error, not a crash or CGAL's mess
                                      "property list uchar int vertex_indices\nend_header\n0 0 0\n";
   std::ofstream(dir / "junk.off") << "OFF\n3 1 0\n0 0 0\n1 0 zero\n";
   std::ofstream(dir / "mesh.txt") << "OFF\n";
+  // found by fuzz_mesh: a face naming a vertex beyond the vertex list overflowed CGAL's builder
+  std::ofstream(dir / "index.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                      "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                      "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n";
+  std::ofstream(dir / "index.off") << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n";
   std::ostringstream captured;
   auto* old = std::cerr.rdbuf(captured.rdbuf());
   const auto t0 = std::chrono::steady_clock::now();
@@ -131,6 +136,8 @@ TEST_CASE("unreadable mesh files get one clear error, not a crash or CGAL's mess
   CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "huge.ply", m), Catch::Contains("announces 2000000000 vertices"));
   CHECK_THROWS_AS(cgal_wm::read_triangle_mesh(dir / "junk.off", m), cgal_wm::Invalid_mesh_error);
   CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "mesh.txt", m), Catch::Contains("unknown extension"));
+  CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "index.ply", m), Catch::Contains("vertex index 7"));
+  CHECK_THROWS_AS(cgal_wm::read_triangle_mesh(dir / "index.off", m), cgal_wm::Invalid_mesh_error);
   std::cerr.rdbuf(old);
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.);
   CHECK(captured.str().empty());

@@ -10,6 +10,8 @@
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/file_io.h>
 
+#include <CGAL/IO/polygon_soup_io.h>
+#include <CGAL/Simple_cartesian.h>
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 #include <CGAL/boost/graph/helpers.h>
 
@@ -124,7 +126,19 @@ void read_triangle_mesh(const std::string& path, TriangleMesh& tm)
   {
     const internal::Silence_cerr quiet;
     try {
+      // CGAL's mesh builders index their vertex array with the faces' indices unchecked: read
+      // the file as a soup first and refuse faces that name a vertex the file does not have.
+      std::vector<CGAL::Simple_cartesian<double>::Point_3> points;
+      std::vector<std::vector<std::size_t>> polygons;
+      if (CGAL::IO::read_polygon_soup(path, points, polygons))
+        for (const auto& polygon : polygons)
+          for (std::size_t i : polygon)
+            if (i >= points.size())
+              throw Invalid_mesh_error("cgal_wm: '" + path + "' has a face with vertex index " + std::to_string(i) +
+                                       " but only " + std::to_string(points.size()) + " vertices");
       ok = CGAL::IO::read_polygon_mesh(path, tm);
+    } catch (const Error&) {
+      throw;
     } catch (const std::bad_alloc&) {
       throw Invalid_mesh_error("cgal_wm: '" + path + "' is too large to read");
     } catch (const std::exception& e) {

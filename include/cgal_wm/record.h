@@ -252,6 +252,13 @@ inline bool read_marked_vertex(std::istringstream& ls, Marked_vertex& m)
          parse_unsigned(c, ci, 3) && ci >= 1 && (m.vertex = std::uint32_t(vi), m.bits = unsigned(ci), true);
 }
 
+// Lines the reader skips: empty or white space only, or starting with '#'.
+inline bool is_blank_or_comment(const std::string& line)
+{
+  const auto p = line.find_first_not_of(" \t\r");
+  return p == std::string::npos || line[0] == '#';
+}
+
 // Collects the lines after the format line into `kv` and `r.marked`, up to `end`.
 inline void read_record_lines(std::istream& is, std::size_t& lineno, Watermark_record& r,
                               std::map<std::string, std::string>& kv)
@@ -268,7 +275,7 @@ inline void read_record_lines(std::istream& is, std::size_t& lineno, Watermark_r
   while (!ended && std::getline(is, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
+    if (is_blank_or_comment(line)) continue;
     std::istringstream ls(line);
     std::string key, value, extra;
     ls >> key;
@@ -288,7 +295,7 @@ inline void read_record_lines(std::istream& is, std::size_t& lineno, Watermark_r
   if (!ended) throw Record_error("cgal_wm: watermark record is truncated (no 'end' line)");
   while (std::getline(is, line)) {
     ++lineno;
-    if (line.find_first_not_of(" \t\r") != std::string::npos && line[0] != '#') throw fail("text after 'end'");
+    if (!is_blank_or_comment(line)) throw fail("text after 'end'");
   }
 }
 
@@ -366,7 +373,7 @@ inline Record_authentication authenticate_record(const Watermark_record& r, cons
 }
 
 /// \ingroup cgal_wm_watermark
-/// Reads a record written by `write_record()`, of version 1 or 2. Empty lines and lines
+/// Reads a record written by `write_record()`, of version 1 or 2. Blank lines and lines
 /// starting with `#` are skipped anywhere, also before the format line. The MAC, if any, is
 /// read into `mac` but not checked: call `authenticate_record()` for that.
 /// \throws Record_error naming the line or field for anything malformed (a number with
@@ -380,8 +387,7 @@ inline Watermark_record read_record(std::istream& is)
   for (;;) {
     if (!std::getline(is, line)) throw Record_error("cgal_wm: the watermark record is empty");
     ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (!line.empty() && line[0] != '#') break;
+    if (!internal::is_blank_or_comment(line)) break;
   }
   {
     std::istringstream ls(line);

@@ -4,7 +4,7 @@
 # line on stderr, leave no file behind and leave its inputs untouched.
 # Usage: bad_input.sh PATH_TO_CGAL_WM DIR (DIR holds original.off, marked.off, marked.off.wmrec)
 set -u
-tool="$1"
+tool="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
 dir="$2"
 limit=60
 failures=0
@@ -40,6 +40,11 @@ awk 'NR==2{nv=$1} NR>2&&NR<=2+nv{k=NR-3;printf "%d %d %d\n",k,2*k,3*k;next}{prin
 awk 'NR==2{nv=$1} NR>2&&NR<=2+nv{print "1 1 1";next}{print}' original.off >identical.off
 printf 'OFF\n2000000000 2000000000 0\n0 0 0\n' >huge.off
 printf 'OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n' >zeroedge.off
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n' >index.ply
+# found by fuzz_mesh: a negative real face index (undefined behaviour in CGAL's OFF scanner)
+printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -3.59\n' >negative_index.off
+# found by fuzz_mesh: a PLY property before any element (an empty vector's back() in CGAL's reader)
+printf 'ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\nend_header\n0\n' >property_first.ply
 "$tool" attack original.off nan.ply >/dev/null
 header=$(($(grep -boa end_header nan.ply | cut -d: -f1) + 11))
 nan_at() { printf '\x00\x00\x00\x00\x00\x00\xf8\x7f' | dd of="$1" bs=1 seek=$((header + 24 * $2)) conv=notrunc status=none; }
@@ -56,7 +61,7 @@ sed 's/^marked .*/marked many/' marked.off.wmrec >word.wmrec
 sums="$(cksum original.off marked.off marked.off.wmrec)"
 
 E=("$tool" embed original.off out.off --key k1 --quiet)
-for m in big.off tiny.off collinear.off identical.off nan.ply huge.off zeroedge.off adir missing.off; do
+for m in big.off tiny.off collinear.off identical.off nan.ply huge.off zeroedge.off index.ply negative_index.off property_first.ply adir missing.off; do
   refused "embed $m" "$tool" embed "$m" out.off --key k1 --quiet
 done
 for o in "--strength inf" "--strength 1e308" "--strength 0" "--strength -1" "--rms inf" "--rms nan" "--rms 0" \

@@ -129,7 +129,8 @@ private:
 };
 
 // The element counts an OFF or PLY header announces (0, 0 when there is no such header or it
-// cannot be parsed here; CGAL's reader then judges the file).
+// cannot be parsed here; CGAL's reader then judges the file). Throws Invalid_mesh_error for a
+// PLY header that CGAL's reader would mishandle.
 inline void header_counts(const std::string& path, const std::string& ext, std::uint64_t& nv, std::uint64_t& nf)
 {
   nv = nf = 0;
@@ -147,11 +148,17 @@ inline void header_counts(const std::string& path, const std::string& ext, std::
     if (!next(tok) || !parse_unsigned(tok, nv)) return nv = 0, void();
     if (!next(tok) || !parse_unsigned(tok, nf)) return nv = nf = 0, void();
   } else if (ext == ".ply") {
+    bool element = false;
     for (int i = 0; i < 1000 && std::getline(in, line) && line.rfind("end_header", 0) != 0; ++i) {
       std::istringstream ls(line);
       std::string kw, what, count;
       std::uint64_t n = 0;
-      if ((ls >> kw >> what >> count) && kw == "element" && parse_unsigned(count, n)) {
+      ls >> kw;
+      // CGAL's PLY reader appends a property to the last element without checking there is one
+      if (kw == "property" && !element)
+        throw Invalid_mesh_error("cgal_wm: '" + path + "' has a PLY property before any element");
+      if (kw == "element") element = true;
+      if (kw == "element" && (ls >> what >> count) && parse_unsigned(count, n)) {
         if (what == "vertex") nv = n;
         if (what == "face") nf = n;
       }

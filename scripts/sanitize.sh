@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# The sanitizer and fuzzing step of CI (called by scripts/test.sh after the unit tests):
+#  1. builds the unit tests and the cgal_wm command with GCC's AddressSanitizer and
+#     UndefinedBehaviorSanitizer (-O1, every report fatal) and runs the fast subset of the
+#     unit tests (target cgal_wm_tests_fast: test_io, test_record, test_payload,
+#     test_statistics, test_relaxation, test_pyramid; the long watermark and registration
+#     tests are left to the plain build) and the command's contract tests;
+#  2. builds the libFuzzer targets of fuzz/ with clang and runs each for
+#     CGAL_WM_FUZZ_SECONDS (default 60) seconds on a seed corpus made from the shared meshes
+#     and records; any crash, sanitizer report, leak, timeout (10 s an input) fails the step.
+# Set CGAL_WM_SANITIZE=0 to skip it, CGAL_WM_FUZZ_SECONDS=0 to skip the fuzzing.
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+# shellcheck source=scripts/common.sh
+source scripts/common.sh
+
+if [[ "${CGAL_WM_SANITIZE:-1}" == 0 ]]; then
+  log "sanitizers skipped (CGAL_WM_SANITIZE=0)"
+  exit 0
+fi
+seconds="${CGAL_WM_FUZZ_SECONDS:-60}"
+data="$(abs_path "${CGAL_WM_TEST_DATA_DIR:-../shared/data/meshes}")"
+asan="$CGAL_WM_BUILD_ROOT/asan"
+fuzz="$CGAL_WM_BUILD_ROOT/fuzz"
+# every report is fatal; float-cast-overflow stays recoverable only so that fuzz/ubsan.supp can
+# suppress the one in CGAL's OFF scanner (halt_on_error makes any other one fatal too)
+recover="-fno-sanitize-recover=all -fsanitize-recover=float-cast-overflow"
+san_flags="-fsanitize=address,undefined $recover -fno-omit-frame-pointer"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$CGAL_WM_ROOT/fuzz/ubsan.supp"
+start=$SECONDS
+
+log "building the unit tests and the command with ASan + UBSan in $asan"
+cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=Release -DCGAL_WM_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g -DNDEBUG $san_flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="$san_flags" >/dev/null
+cmake --build "$asan" -j"$(nproc)" --target cgal_wm_tests_fast cgal_wm_cli
+log "running the sanitized unit tests (subset) and the command's contract tests"
+"$asan/test/cgal_wm_tests_fast"
+bash test/cli/cli_test.sh "$asan/examples/cgal_wm" "$CGAL_WM_ROOT/data/head.off"
+log "sanitizers: $((SECONDS - start)) s"
+
+if [[ "$seconds" == 0 ]] || ! command -v clang++ >/dev/null 2>&1; then
+  [[ "$seconds" == 0 ]] || warn "clang++ not found: fuzzing skipped (install clang and libclang-rt-14-dev)"
+  exit 0
+fi
+start=$SECONDS
+mkdir -p "$fuzz"
+cxx=(clang++ -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined $recover
+     -Iinclude -I/usr/include/eigen3 -DCGAL_EIGEN3_ENABLED -DNDEBUG)
+libs=(-lgmp -lmpfr -lboost_program_options)
+for t in mesh record options; do
+  log "building fuzz_$t"
+  "${cxx[@]}" "fuzz/fuzz_$t.cpp" -o "$fuzz/fuzz_$t" "${libs[@]}"
+done
+
+# seed corpora: small meshes made from the shared ones, in every format (first byte = format),
+# records of real embeddings (signed, with a message, and version 1), command lines
+log "making the seed corpora"
+tool="$asan/examples/cgal_wm"
+seeds="$fuzz/seeds"
+rm -rf "$seeds" && mkdir -p "$seeds/mesh" "$seeds/record" "$seeds/options"
+for m in head fandisk; do
+  "$tool" attack "$data/$m.off" "$seeds/$m.off" --simplify 0.05 >/dev/null
+  i=0
+  for e in off ply obj stl; do
+    [[ $e == off ]] || "$tool" attack "$seeds/$m.off" "$seeds/$m.$e" >/dev/null
+    { printf "\\x$(printf %02x $i)"; cat "$seeds/$m.$e"; } >"$seeds/mesh/$m-$e"
+    i=$((i + 1))
+  done
+done
+"$tool" embed "$data/head.off" "$seeds/marked.off" --key k --quiet >/dev/null
+"$tool" embed "$data/head.off" "$seeds/msg.off" --key k --message "(c) ACME" --threshold 0.02 --quiet >/dev/null
+cp "$seeds/marked.off.wmrec" "$seeds/msg.off.wmrec" "$seeds/record/"
+grep -v '^mac ' "$seeds/marked.off.wmrec" | sed 's/^cgal_wm-record 2$/cgal_wm-record 1/' >"$seeds/record/v1.wmrec"
+opt() { # name, verb number (0 embed, 1 detect, 2 info), arguments...
+  local f="$seeds/options/$1" a sep=""
+  printf "\\x0$2" >"$f"
+  shift 2
+  for a in "$@"; do printf "$sep%s" "$a" >>"$f"; sep='\0'; done
+}
+opt embed 0 in.off out.off --key k --bits 100 --strength 0.1 --threshold 0.02 --coarse 40 --json
+opt embed-rms 0 in.off out.off --key-file kf --rms 0.001 --record r.wmrec --open-loop
+opt embed-msg 0 in.off out.ply --key k --message hello --quiet
+opt detect 1 o.off s.off --key k --record r.wmrec --max-pfa 1e-6 --json --no-resampling
+opt info 2 m.off --json
+opt help 0 --help
+
+run_fuzzer() { # target, extra libFuzzer options...
+  local t="$1"; shift
+  local corpus="$fuzz/corpus_$t" work="$fuzz/run_$t"
+  mkdir -p "$corpus" "$work"
+  log "fuzzing $t for $seconds s"
+  (cd "$work" && "$fuzz/fuzz_$t" "$corpus" "$seeds/$t" -max_total_time="$seconds" -timeout=10 \
+     -rss_limit_mb=2048 -artifact_prefix="$fuzz/finding_$t-" -print_final_stats=1 "$@" 2>"$fuzz/fuzz_$t.log") || {
+    tail -n 60 "$fuzz/fuzz_$t.log" >&2
+    return 1
+  }
+  grep -E '^stat::number_of_executed_units|^Done' "$fuzz/fuzz_$t.log" || true
+}
+run_fuzzer mesh -max_len=200000
+run_fuzzer record
+run_fuzzer options -close_fd_mask=1
+log "fuzzing: $((SECONDS - start)) s"

@@ -19,6 +19,8 @@ set(CGAL_WM_TEST_SOURCES
   test_attacks.cpp
   test_informed_detection.cpp
   test_suspect_io.cpp
+  test_io.cpp
+  test_record.cpp
 )
 
 add_executable(cgal_wm_tests ${CGAL_WM_TEST_SOURCES})
@@ -32,6 +34,15 @@ cgal_wm_enable_warnings(cgal_wm_tests)
 # ctest label "sweep": `ctest -LE sweep` is the quick unit run, plain `ctest` (CI) runs both.
 catch_discover_tests(cgal_wm_tests TEST_SPEC "~[sweep]")
 catch_discover_tests(cgal_wm_tests TEST_SPEC "[sweep]" PROPERTIES LABELS sweep)
+# The fast subset that scripts/sanitize.sh builds and runs with ASan + UBSan; not part of
+# the default build.
+add_executable(cgal_wm_tests_fast EXCLUDE_FROM_ALL
+  test_relaxation.cpp test_pyramid.cpp test_statistics.cpp test_payload.cpp test_io.cpp test_record.cpp)
+target_link_libraries(cgal_wm_tests_fast PRIVATE cgal_wm::cgal_wm cgal_wm_catch_main)
+target_compile_definitions(cgal_wm_tests_fast PRIVATE
+  CGAL_WM_TEST_DATA_DIR="${CGAL_WM_TEST_DATA_DIR}"
+  CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")
+
 
 # The contract of the cgal_wm command (exit statuses, refusals, JSON keys).
 if(CGAL_WM_BUILD_EXAMPLES)

@@ -12,6 +12,7 @@ set(CGAL_WM_TEST_SOURCES
   test_statistics.cpp
   test_payload.cpp
   test_watermark.cpp
+  test_watermark_golden.cpp
   test_registration.cpp
 )
 

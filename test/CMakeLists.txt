@@ -23,8 +23,10 @@ target_compile_definitions(cgal_wm_tests PRIVATE
   CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")
 cgal_wm_enable_warnings(cgal_wm_tests)
 
-# One ctest entry per TEST_CASE.
-catch_discover_tests(cgal_wm_tests)
+# One ctest entry per TEST_CASE. `-w NoTests` makes an entry whose name matches no test case
+# fail instead of passing silently (Catch2 exits 0 on "No test cases matched"): a name that
+# the discovery splits or mangles can no longer hide a test.
+catch_discover_tests(cgal_wm_tests EXTRA_ARGS -w NoTests)
 
 # The contract of the cgal_wm command (exit statuses, refusals, JSON keys).
 if(CGAL_WM_BUILD_EXAMPLES)

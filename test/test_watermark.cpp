@@ -81,7 +81,7 @@ TEST_CASE("embedding is deterministic and depends on the key", "[watermark]")
   for (const auto& mv : a.record.marked) CHECK(mv.min_edge > 0.03 * a.record.largest_side);
 }
 
-TEST_CASE("wrong keys, unmarked copies and other models are not detected; p-values are calibrated",
+TEST_CASE("wrong keys, unmarked copies and other models are not detected, and p-values are calibrated",
           "[watermark]")
 {
   const Mesh m = test::load("head");

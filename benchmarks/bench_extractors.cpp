@@ -127,7 +127,7 @@ int main(int argc, char** argv)
       std::vector<Mesh> copies;
       for (std::size_t seed = 1; seed <= attack.runs; ++seed) copies.push_back(attack.apply(copy, seed));
       for (const char* extractor : {"sign", "differential"}) {
-        detector.set_extractor(extractor);
+        detector.set_extractor(cgal_wm::extractor_from_name(extractor));
         double sum = 0.;
         std::size_t detected = 0;
         for (const auto& s : copies) {

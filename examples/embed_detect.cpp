@@ -2,9 +2,10 @@
 //
 // embed_detect [MESH]
 //
-// The basic round trip: embed a short text message into MESH (default: the bundled head
-// model) with a secret key, then test the marked copy (the message must be detected and
-// decoded) and the unmarked original (nothing may be detected). Exits 0 when both hold.
+// The basic round trip with the free functions: embed a short text message into MESH
+// (default: the bundled head model) with a secret key, then test the marked copy (the message
+// must be detected and decoded) and the unmarked original (nothing may be detected). Exits 0
+// when both hold.
 
 #include <cgal_wm/io.h>
 #include <cgal_wm/watermark.h>
@@ -30,21 +31,18 @@ int main(int argc, char** argv)
     Mesh original;
     cgal_wm::read_triangle_mesh(path, original);
 
-    // The embedder builds the mesh pyramid once; default options: 250 bits, closed loop.
-    const cgal_wm::Watermark_embedder<Kernel> embedder(original);
-    const auto result = embedder.embed_message(key, message);
-
-    // The marked copy has the original's faces; only the positions change. A real program
-    // would save it with cgal_wm::write_mesh_atomically() and the record with
+    // embed_watermark() builds the mesh pyramid and marks `marked` in place through its point
+    // map (defaults: 250 bits, closed loop). The faces stay the original's; a real program
+    // would save the copy with cgal_wm::write_mesh_atomically() and the record with
     // cgal_wm::write_record(). The record stays with the owner, like the key.
     Mesh marked = original;
-    cgal_wm::set_positions(marked, result.positions);
+    const auto result = cgal_wm::embed_watermark(marked, key, cgal_wm::parameters::message(message));
 
-    // Detection needs the original, the record and the key.
-    const cgal_wm::Watermark_detector<Kernel> detector(original, result.record);
-    const cgal_wm::Detection_result on_marked = detector.detect(marked, key);
+    // Detection needs the original, the record and the key; detect_watermark() registers and
+    // resamples a suspect that was moved or remeshed.
+    const cgal_wm::Detection_result on_marked = cgal_wm::detect_watermark(original, marked, result.record, key);
     // The unmarked original must not be accused: no message decodes from it.
-    const cgal_wm::Detection_result on_original = detector.detect(original, key);
+    const cgal_wm::Detection_result on_original = cgal_wm::detect_watermark(original, original, result.record, key);
 
     std::cout << "mesh            " << path << " (" << original.number_of_vertices() << " vertices)\n"
               << "embedded        " << result.record.bits << " bits on level " << result.record.level

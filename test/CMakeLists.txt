@@ -11,8 +11,13 @@ set(CGAL_WM_TEST_SOURCES
   test_pyramid.cpp
   test_statistics.cpp
   test_payload.cpp
-  test_watermark.cpp
   test_watermark_golden.cpp
+  test_defaults.cpp
+  test_level_selection.cpp
+  test_extraction.cpp
+  test_embedding.cpp
+  test_detection.cpp
+  test_copy_alignment.cpp
   test_registration.cpp
 )
 
@@ -26,7 +31,12 @@ cgal_wm_enable_warnings(cgal_wm_tests)
 # One ctest entry per TEST_CASE. `-w NoTests` makes an entry whose name matches no test case
 # fail instead of passing silently (Catch2 exits 0 on "No test cases matched"): a name that
 # the discovery splits or mangles can no longer hide a test.
-catch_discover_tests(cgal_wm_tests EXTRA_ARGS -w NoTests)
+# The six-mesh sweeps ([sweep]) carry the ctest label `sweep`: `ctest -LE sweep` is the fast
+# unit run, plain `ctest` (as CI runs it) includes them.
+find_package(Threads REQUIRED)
+target_link_libraries(cgal_wm_tests PRIVATE Threads::Threads)
+catch_discover_tests(cgal_wm_tests TEST_SPEC "~[sweep]" EXTRA_ARGS -w NoTests)
+catch_discover_tests(cgal_wm_tests TEST_SPEC "[sweep]" EXTRA_ARGS -w NoTests PROPERTIES LABELS sweep)
 
 # The contract of the cgal_wm command (exit statuses, refusals, JSON keys).
 if(CGAL_WM_BUILD_EXAMPLES)

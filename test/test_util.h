@@ -49,6 +49,16 @@ double diagonal(const TM& m)
                    CGAL::square(b.zmax() - b.zmin()));
 }
 
+// A copy of `m` with the given positions (one per vertex, in the order of `vertices(m)`).
+template <typename TM, typename P>
+TM with_positions(const TM& m, const std::vector<P>& p)
+{
+  TM out = m;
+  std::size_t i = 0;
+  for (auto v : vertices(out)) put(get(CGAL::vertex_point, out), v, p[i++]);
+  return out;
+}
+
 inline double max_distance(const std::vector<Point>& a, const std::vector<Point>& b)
 {
   REQUIRE(a.size() == b.size());

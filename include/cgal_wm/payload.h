@@ -6,9 +6,11 @@
 /// Carrying a short text message (e.g. "(c) 2026 ACME") in the watermark bits, and reading it
 /// back from damaged bits.
 ///
-/// The extractor delivers one soft value in [-1, +1] per watermark bit: its sign is the bit
-/// (+1 is a one, -1 a zero), its magnitude the confidence, and 0 means the bit is erased (its
-/// vertex was cropped away). After attacks a sizeable fraction of the signs can be wrong, and
+/// The decoder takes one soft value in [-1, +1] per watermark bit: its sign is the bit (+1 is
+/// a one, -1 a zero), its magnitude the confidence, and 0 means the bit is erased (its vertex
+/// was cropped away). The extractors of extraction.h deliver hard values today, so detection
+/// (decide_watermark()) passes ±1 and 0: the Viterbi search then weighs every bit alike and
+/// only erasures carry no weight; an extractor with confidences can pass them unchanged. After attacks a sizeable fraction of the signs can be wrong, and
 /// cropping erases whole regions at once. The message therefore goes through four layers:
 ///
 /// 1. **Payload**: the L bytes of the text (1 <= L <= 255; the decoder is told L, which the
@@ -304,7 +306,7 @@ inline std::vector<int> encode_message(const std::string& text, const std::strin
 /// (a wrong payload passes the check with probability 2^-32) rather than a garbled text.
 ///
 /// \param soft one value per watermark bit, in the embedded order, as extracted: its sign is
-///   the bit, its magnitude the confidence, 0 an erased bit; a non-finite value is treated as
+///   the bit, its magnitude the confidence (detection passes hard values, ±1), 0 an erased bit; a non-finite value is treated as
 ///   erased. `soft.size()` must be the `total_bits` used by `encode_message()`.
 /// \param message_bytes the length in bytes of the embedded message
 /// \param key the watermark key

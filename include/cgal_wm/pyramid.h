@@ -12,6 +12,7 @@
 /// is named by its number of vertices: level `fine_vertex_count()` is the input,
 /// level `coarse_vertex_count()` the coarsest.
 
+#include <cgal_wm/defaults.h>
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/collapse_policies.h>
 #include <cgal_wm/internal/indexed_mesh.h>
@@ -57,6 +58,15 @@ struct Pyramid_analysis {
   /// `Mesh_pyramid::step_rows()`), in local-frame coordinates (tangent, bitangent, normal).
   std::vector<Vector_3> details;
 };
+
+template <typename Kernel>
+class Mesh_pyramid;
+
+namespace internal {
+template <typename Kernel, typename TriangleMesh, typename NamedParameters>
+Mesh_pyramid<Kernel> build_pyramid_impl(const TriangleMesh& tm, std::size_t coarse_vertices,
+                                        const NamedParameters& np);
+} // namespace internal
 
 /// \ingroup cgal_wm_pyramid
 /// A recorded Burt–Adelson pyramid: the collapse sequence and every relaxation weight it
@@ -267,7 +277,7 @@ private:
   using Frame = std::array<P3, 3>; // tangent, bitangent, normal
 
   template <typename K, typename TM, typename NP>
-  friend Mesh_pyramid<K> build_pyramid_impl(const TM&, std::size_t, const NP&);
+  friend Mesh_pyramid<K> internal::build_pyramid_impl(const TM&, std::size_t, const NP&);
 
   Analysis run_analysis(const std::vector<Point_3>& fine, std::size_t level, bool with_details) const
   {
@@ -469,9 +479,8 @@ struct Pyramid_recorder : CGAL::Surface_mesh_simplification::Edge_collapse_visit
   bool pending = false;
 };
 
-} // namespace internal
-
-/// \cond SKIP_IN_MANUAL
+// build_pyramid() with the point kernel given: its implementation, and the constructor of
+// Mesh_pyramid (the only function that fills one).
 template <typename Kernel, typename TriangleMesh, typename NamedParameters>
 Mesh_pyramid<Kernel> build_pyramid_impl(const TriangleMesh& tm, std::size_t coarse_vertices,
                                         const NamedParameters& np)
@@ -540,8 +549,8 @@ Mesh_pyramid<Kernel> build_pyramid_impl(const TriangleMesh& tm, std::size_t coar
     }
   } data{&pyr, {}};
 
-  const double min_angle_deg = choose_parameter(get_parameter(np, internal_np::min_triangle_angle), 10.);
-  const double max_normal_deg = choose_parameter(get_parameter(np, internal_np::max_normal_change), 60.);
+  const double min_angle_deg = choose_parameter(get_parameter(np, internal_np::min_triangle_angle), defaults::min_triangle_angle);
+  const double max_normal_deg = choose_parameter(get_parameter(np, internal_np::max_normal_change), defaults::max_normal_change);
   internal::Quality_filter filter;
   filter.cos_min_angle = std::cos(min_angle_deg * M_PI / 180.);
   filter.cos_max_normal_change = std::cos(max_normal_deg * M_PI / 180.);
@@ -588,7 +597,8 @@ Mesh_pyramid<Kernel> build_pyramid_impl(const TriangleMesh& tm, std::size_t coar
   pyr.original_analysis_ = pyr.analyze(pyr.original_);
   return pyr;
 }
-/// \endcond
+
+} // namespace internal
 
 /// \ingroup cgal_wm_pyramid
 /// Builds the Burt–Adelson pyramid of `tm` down to `coarse_vertices` vertices.
@@ -621,7 +631,7 @@ auto build_pyramid(const TriangleMesh& tm, std::size_t coarse_vertices,
 {
   using VPM = typename CGAL::GetVertexPointMap<TriangleMesh, NamedParameters>::const_type;
   using Kernel = typename CGAL::Kernel_traits<typename boost::property_traits<VPM>::value_type>::Kernel;
-  return build_pyramid_impl<Kernel>(tm, coarse_vertices, np);
+  return internal::build_pyramid_impl<Kernel>(tm, coarse_vertices, np);
 }
 
 /// \ingroup cgal_wm_pyramid

@@ -9,6 +9,8 @@
 
 #include <CGAL/Named_function_parameters.h>
 
+#include <string>
+
 namespace cgal_wm {
 namespace internal_np {
 
@@ -18,6 +20,18 @@ CGAL_WM_NP_TAG(relax_boundary)
 CGAL_WM_NP_TAG(min_triangle_angle)
 CGAL_WM_NP_TAG(max_normal_change)
 CGAL_WM_NP_TAG(relaxation_factor)
+CGAL_WM_NP_TAG(number_of_bits)
+CGAL_WM_NP_TAG(strength)
+CGAL_WM_NP_TAG(target_rms)
+CGAL_WM_NP_TAG(threshold)
+CGAL_WM_NP_TAG(coarse_vertices)
+CGAL_WM_NP_TAG(closed_loop)
+CGAL_WM_NP_TAG(message)
+CGAL_WM_NP_TAG(output_vertex_point_map)
+CGAL_WM_NP_TAG(max_false_positive_rate)
+CGAL_WM_NP_TAG(registration)
+CGAL_WM_NP_TAG(resampling)
+CGAL_WM_NP_TAG(extractor)
 #undef CGAL_WM_NP_TAG
 
 } // namespace internal_np
@@ -55,7 +69,61 @@ CGAL_WM_NP_FUNCTION(max_normal_change)
 /// way to its relaxed position, `p += factor * (R p - p)`. Default 0.5; 1 is the plain step.
 CGAL_WM_NP_FUNCTION(relaxation_factor)
 
+/// \name Embedding (embed_watermark(); defaults in defaults.h)
+/// @{
+/// \ingroup cgal_wm_watermark
+/// `number_of_bits(std::size_t)`: watermark bits requested. Default `defaults::bits` (250).
+CGAL_WM_NP_FUNCTION(number_of_bits)
+/// \ingroup cgal_wm_watermark
+/// `strength(double)`: alpha, offsets of `alpha * min_edge`. Default `defaults::strength` (0.08).
+CGAL_WM_NP_FUNCTION(strength)
+/// \ingroup cgal_wm_watermark
+/// `target_rms(double)`: distortion budget, RMS vertex displacement / diagonal; 0 (default)
+/// takes the budget from the strength.
+CGAL_WM_NP_FUNCTION(target_rms)
+/// \ingroup cgal_wm_watermark
+/// `threshold(double)`: T, the shortest edge of a marked vertex in units of the largest
+/// bounding-box side. Default `defaults::threshold` (0.03).
+CGAL_WM_NP_FUNCTION(threshold)
+/// \ingroup cgal_wm_watermark
+/// `coarse_vertices(std::size_t)`: the watermark level as a vertex count; 0 (default) searches it.
+CGAL_WM_NP_FUNCTION(coarse_vertices)
+/// \ingroup cgal_wm_watermark
+/// `closed_loop(bool)`: closed loop (default `true`) or the paper's open loop.
+CGAL_WM_NP_FUNCTION(closed_loop)
+/// \ingroup cgal_wm_watermark
+/// `output_vertex_point_map(map)`: a writable vertex point map that receives the marked
+/// positions. Default: the `vertex_point_map`, so that the mesh is marked in place.
+CGAL_WM_NP_FUNCTION(output_vertex_point_map)
+/// @}
+
+/// \name Detection (detect_watermark())
+/// @{
+/// \ingroup cgal_wm_watermark
+/// `max_false_positive_rate(double)`: detected when the p-value is at most this. Default
+/// `defaults::max_false_positive_rate` (1e-6).
+CGAL_WM_NP_FUNCTION(max_false_positive_rate)
+/// \ingroup cgal_wm_watermark
+/// `registration(bool)`: register a suspect not in the original's frame. Default `true`.
+CGAL_WM_NP_FUNCTION(registration)
+/// \ingroup cgal_wm_watermark
+/// `resampling(bool)`: resample a suspect whose connectivity differs. Default `true`.
+CGAL_WM_NP_FUNCTION(resampling)
+/// \ingroup cgal_wm_watermark
+/// `extractor(cgal_wm::Extractor)`: the extractor to use instead of the record's.
+CGAL_WM_NP_FUNCTION(extractor)
+/// @}
+
 #undef CGAL_WM_NP_FUNCTION
+
+/// \ingroup cgal_wm_watermark
+/// `message(std::string)`: embed this text (1 to 255 bytes) instead of random bits.
+template <typename Base = CGAL::parameters::Default_named_parameters>
+CGAL::Named_function_parameters<std::string, internal_np::message_t, Base> message(const std::string& text,
+                                                                                  const Base& base = Base())
+{
+  return CGAL::Named_function_parameters<std::string, internal_np::message_t, Base>(text, base);
+}
 
 } // namespace parameters
 } // namespace cgal_wm

@@ -1,0 +1,394 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef CGAL_WM_EMBEDDING_H
+#define CGAL_WM_EMBEDDING_H
+
+/// \file embedding.h
+/// Key-driven watermark embedding into a coarse level of the pyramid (docs/algorithm.md §4).
+///
+/// Pick coarse vertices whose shortest edge exceeds a threshold, in an order drawn from the
+/// key, never two neighbours (level_selection.h); move each by
+/// `alpha * min_edge * (w_x, w_y, w_z)`; resynthesise the fine mesh with the original details.
+/// The paper stops there ("open loop"). Because synthesis followed by analysis does not give
+/// the edit back, the default "closed loop" corrects the coarse offsets with a regularised
+/// Gauss–Newton iteration until the re-analysed coarse level carries every bit, then scales
+/// the result to the distortion of the open-loop embedding (or to a requested RMS), so that
+/// both compare at equal distortion.
+
+#include <cgal_wm/defaults.h>
+#include <cgal_wm/exceptions.h>
+#include <cgal_wm/extraction.h>
+#include <cgal_wm/internal/closed_loop.h>
+#include <cgal_wm/internal/watermark_original.h>
+#include <cgal_wm/level_selection.h>
+#include <cgal_wm/payload.h>
+#include <cgal_wm/random.h>
+#include <cgal_wm/record.h>
+#include <cgal_wm/statistics.h>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cgal_wm {
+
+/// \ingroup cgal_wm_watermark
+/// Parameters of an embedding: a plain struct, every field with its documented default. The
+/// free function embed_watermark() builds it from named parameters.
+struct Embedding_options {
+  /// Watermark bits requested (random bits drawn from the key). Default `defaults::bits` (250).
+  std::size_t bits = defaults::bits;
+  /// Strength alpha: an offset is `alpha * min_edge` per coordinate (paper: 0.08). In closed
+  /// loop, alpha sets the distortion budget: the RMS of the open-loop embedding at this alpha.
+  double strength = defaults::strength;
+  /// When positive, the distortion budget as an RMS vertex displacement relative to the
+  /// bounding-box diagonal; replaces the budget implied by `strength`. Default 0 (unused).
+  double target_rms = 0.;
+  /// T: only coarse vertices whose shortest edge is longer than `threshold` times the largest
+  /// bounding-box side carry bits (paper: 0.03).
+  double threshold = defaults::threshold;
+  /// The watermark level as a vertex count; 0 (default) searches the ladder of
+  /// watermark_level_ladder() for the finest level at which all requested bits fit for the
+  /// key; when none fits, the level where most fit.
+  std::size_t coarse_vertices = 0;
+  /// Closed loop (default) or the paper's open loop.
+  bool closed_loop = true;
+  /// Gauss–Newton iterations per round of the closed loop (`defaults::closed_loop_rounds`
+  /// rounds, each followed by a rescale to the distortion budget). Default 4.
+  unsigned iterations = defaults::iterations;
+  /// Tikhonov regularisation of the closed loop, relative to the mean diagonal of JᵀJ.
+  double regularization = defaults::regularization;
+  /// Closed loop: no coarse offset exceeds this many times its current margin goal, a guard
+  /// against runaway steps; the Tikhonov term does the ordinary regularising. Default 1000.
+  double max_offset = defaults::max_offset;
+  /// Pyramid collapse filter (see build_pyramid()). Default 10 degrees.
+  double min_triangle_angle = defaults::min_triangle_angle;
+  /// Pyramid collapse filter (see build_pyramid()). Default 60 degrees.
+  double max_normal_change = defaults::max_normal_change;
+};
+
+/// \ingroup cgal_wm_watermark
+/// A marked copy and what was done to make it.
+template <typename Kernel>
+struct Embedding_result {
+  /// The marked positions, in the order of the original's vertices; its faces are the
+  /// original's.
+  std::vector<typename Kernel::Point_3> positions;
+  /// The record detection needs (with the key).
+  Watermark_record record;
+  /// The ±1 bits embedded.
+  std::vector<int> watermark;
+  /// Correlation obtained by extracting the unattacked copy (a self-check).
+  double unattacked_correlation = 0.;
+  /// Fraction of embedded bits whose sign the unattacked copy does not carry.
+  double unattacked_bit_errors = 0.;
+};
+
+/// \ingroup cgal_wm_watermark
+/// Embeds watermarks into copies of one original. The pyramid is built once, in the
+/// constructor; every `embed()` call then costs one level choice (each level analysed once),
+/// the closed-loop iteration and syntheses: a model shop fingerprints each buyer's copy with
+/// its own key from one embedder.
+///
+/// Thread safety: `embed()`, `embed_message()` and `extract()` may be called from several
+/// threads at once; the analysed levels they share are built once each under a lock
+/// (internal::Watermark_original). Copies of an embedder share its pyramid and levels.
+template <typename Kernel = CGAL::Exact_predicates_inexact_constructions_kernel>
+class Watermark_embedder {
+public:
+  using Point_3 = typename Kernel::Point_3;
+  using Index = internal::Index;
+
+  /// Builds the pyramid of `original`.
+  /// \tparam TriangleMesh a model of `FaceListGraph`
+  /// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+  /// \throws Error for a non-positive strength or a negative threshold or target RMS;
+  ///   Invalid_mesh_error for input the pyramid cannot take (see build_pyramid()), a mesh of
+  ///   fewer than `defaults::min_mesh_vertices` vertices or a `coarse_vertices` outside `[4, N)`.
+  template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
+  explicit Watermark_embedder(const TriangleMesh& original, const Embedding_options& options = Embedding_options(),
+                              const NamedParameters& np = CGAL::parameters::default_values())
+      : options_(options)
+  {
+    if (!(options.strength > 0.) || !(options.threshold >= 0.) || options.target_rms < 0.)
+      throw Error("cgal_wm: strength must be positive, threshold and target RMS non-negative");
+    internal::check_input_mesh(original);
+    const std::size_t n = static_cast<std::size_t>(std::distance(vertices(original).first, vertices(original).second));
+    if (n < defaults::min_mesh_vertices)
+      throw Invalid_mesh_error("cgal_wm: a mesh of fewer than " + std::to_string(defaults::min_mesh_vertices) +
+                               " vertices cannot carry a watermark");
+    const Level_ladder ladder = watermark_level_ladder(n, options.coarse_vertices);
+    original_ = std::make_shared<const internal::Watermark_original<Kernel>>(
+        original, ladder.pyramid_vertices, options.min_triangle_angle, options.max_normal_change, np);
+    const std::size_t reached = pyramid().coarse_vertex_count();
+    for (std::size_t l : ladder.levels)
+      if (l >= reached) ladder_.push_back(l);
+    if (ladder_.empty()) ladder_.push_back(reached);
+  }
+
+  /// The pyramid of the original.
+  const Mesh_pyramid<Kernel>& pyramid() const { return original_->pyramid(); }
+  /// The options in force.
+  const Embedding_options& options() const { return options_; }
+  /// The levels searched, finest first (those of the ladder the pyramid reaches).
+  const std::vector<std::size_t>& levels() const { return ladder_; }
+
+  /// Embeds `options().bits` random bits drawn from `key`.
+  Embedding_result<Kernel> embed(const std::string& key) const
+  {
+    auto choice = choose_level(key, options_.bits);
+    double budget = 0.;
+    if (options_.closed_loop) {
+      // the budget is the paper's embedding of the paper's selection, before any replacement
+      if (options_.target_rms <= 0.) budget = open_loop_rms(choice, watermark_bits(key, choice.fitting_bits));
+      prefer_responsive(choice, key, options_.bits);
+    }
+    return embed_bits(watermark_bits(key, choice.fitting_bits), choice, options_.bits, std::string(), budget);
+  }
+
+  /// Embeds the text `message` (UTF-8, 1 to 255 bytes) protected by a CRC-32 and a
+  /// convolutional code (see payload.h); uses `max(options().bits, message_coded_bits())`
+  /// watermark bits when they fit, repeating the code to fill them.
+  /// \throws Message_error if the message does not fit into the bits this mesh can carry.
+  Embedding_result<Kernel> embed_message(const std::string& key, const std::string& message) const
+  {
+    if (message.empty() || message.size() > 255) throw Message_error("cgal_wm: a message must have 1 to 255 bytes");
+    const std::size_t need = message_coded_bits(message.size());
+    const std::size_t requested = std::max(options_.bits, need);
+    auto choice = choose_level(key, requested);
+    double budget = 0.;
+    if (options_.closed_loop && choice.fitting_bits >= need) {
+      if (options_.target_rms <= 0.) budget = open_loop_rms(choice, encode_message(message, key, choice.fitting_bits));
+      prefer_responsive(choice, key, requested);
+    }
+    if (choice.fitting_bits < need)
+      throw Message_error("cgal_wm: the message needs " + std::to_string(need) + " watermark bits but this mesh carries " +
+                          std::to_string(choice.fitting_bits) + " at threshold " + std::to_string(options_.threshold) +
+                          " (at most " + std::to_string(message_capacity(choice.fitting_bits)) +
+                          " bytes); shorten it or lower the threshold");
+    return embed_bits(encode_message(message, key, choice.fitting_bits), choice, requested, message, budget);
+  }
+
+  /// Extracts the bits of `record` (with the record's extractor) from positions in the
+  /// original's connectivity (no registration); a vertex flagged in `missing` (if given, one
+  /// flag per vertex) is erased.
+  std::vector<int> extract(const std::vector<Point_3>& suspect, const Watermark_record& record,
+                           const std::vector<char>* missing = nullptr) const
+  {
+    return extract_watermark_bits(original_->level(record.level), suspect, record,
+                                  extractor_from_name(record.extractor), missing);
+  }
+
+  /// \cond SKIP_IN_MANUAL
+  // The original as the detector shares it (Watermark_detector(embedder, record)).
+  const std::shared_ptr<const internal::Watermark_original<Kernel>>& shared_original() const { return original_; }
+  /// \endcond
+
+private:
+  struct Choice : Vertex_selection {
+    const Watermark_level<Kernel>* level = nullptr;
+    Eigen::MatrixXd response; // closed loop: coarse_response() of `marked`
+  };
+
+  Choice select(const Watermark_level<Kernel>& L, const std::string& key, std::size_t bits,
+                const std::vector<char>* banned = nullptr) const
+  {
+    Choice c;
+    static_cast<Vertex_selection&>(c) =
+        select_marked_vertices(L, key, bits, options_.threshold * original_->largest_side(), banned);
+    c.level = &L;
+    return c;
+  }
+
+  Choice choose_level(const std::string& key, std::size_t bits) const
+  {
+    Choice best;
+    for (std::size_t n : ladder_) {
+      Choice c = select(original_->level(n), key, bits);
+      if (c.fitting_bits > best.fitting_bits) best = std::move(c);
+      if (best.fitting_bits == bits) break;
+    }
+    if (best.fitting_bits == 0)
+      throw Invalid_mesh_error("cgal_wm: no coarse vertex has all its edges longer than the threshold " +
+                               std::to_string(options_.threshold) + " x the largest side; lower the threshold");
+    return best;
+  }
+
+  // Closed loop: weak responders (level_selection.h) are replaced by the next candidates in
+  // key order, for a few rounds; the response of the final choice is kept in `c`.
+  void prefer_responsive(Choice& c, const std::string& key, std::size_t bits) const
+  {
+    std::vector<char> banned(pyramid().fine_vertex_count(), 0);
+    internal::Response_columns columns;
+    for (int round = 0; round < defaults::replacement_rounds && !c.marked.empty(); ++round) {
+      c.response = internal::coarse_response(*c.level, c.marked, columns);
+      std::vector<double> own(c.marked.size());
+      for (std::size_t j = 0; j < own.size(); ++j) own[j] = c.response(Eigen::Index(j), Eigen::Index(j));
+      const auto weak = weak_responders(own);
+      if (weak.empty()) return;
+      for (std::size_t j : weak) banned[c.marked[j].vertex] = 1;
+      c = select(*c.level, key, bits, &banned);
+    }
+    if (!c.marked.empty()) c.response = internal::coarse_response(*c.level, c.marked, columns);
+  }
+
+  // The RMS displacement of the paper's open-loop embedding of `w` with `choice`.
+  double open_loop_rms(const Choice& choice, const std::vector<int>& w) const
+  {
+    Pyramid_analysis<Kernel> a = choice.level->analysis();
+    std::size_t k = 0;
+    for (const auto& m : choice.marked) {
+      double d[3] = {0., 0., 0.};
+      for (unsigned c = 0; c < m.bits; ++c, ++k) d[c] = options_.strength * m.min_edge * w[k];
+      const auto& p = a.positions[m.vertex];
+      a.positions[m.vertex] = Point_3(p.x() + d[0], p.y() + d[1], p.z() + d[2]);
+    }
+    return internal::rms_displacement(pyramid().synthesize(a), pyramid().original_positions(), original_->diagonal());
+  }
+
+  // `open_budget`: the distortion budget of the closed loop when no target RMS is set (the
+  // paper's open-loop RMS for the same key and level); 0 means that of `choice` itself.
+  Embedding_result<Kernel> embed_bits(const std::vector<int>& w, const Choice& choice, std::size_t requested,
+                                      const std::string& message, double open_budget) const
+  {
+    const std::size_t M = choice.marked.size();
+    const internal::Coarse_edit<Kernel> edit(*choice.level, choice.marked, original_->diagonal());
+    internal::Margin_goals g;
+    g.target.assign(3 * M, 0.);
+    g.scale.assign(3 * M, 0.);
+    g.alpha = options_.strength;
+    for (std::size_t j = 0, k = 0; j < M; ++j) {
+      g.min_edge.push_back(choice.marked[j].min_edge);
+      for (unsigned c = 0; c < choice.marked[j].bits; ++c, ++k) {
+        g.scale[c * M + j] = g.alpha * choice.marked[j].min_edge;
+        g.target[c * M + j] = g.scale[c * M + j] * w[k];
+      }
+    }
+    std::vector<double> delta = g.target; // the paper's offsets
+    std::vector<Point_3> fine = edit.synthesize(delta);
+    const double budget =
+        options_.target_rms > 0. ? options_.target_rms : (open_budget > 0. ? open_budget : edit.rms(fine));
+    if (options_.closed_loop)
+      internal::run_closed_loop(edit, choice.response, g, budget,
+                                {options_.iterations, options_.regularization, options_.max_offset}, delta, fine);
+    else if (options_.target_rms > 0.)
+      edit.spend_budget(delta, fine, budget);
+    return make_result(std::move(fine), w, choice, requested, message);
+  }
+
+  Embedding_result<Kernel> make_result(std::vector<Point_3> fine, const std::vector<int>& w, const Choice& choice,
+                                       std::size_t requested, const std::string& message) const
+  {
+    Embedding_result<Kernel> out;
+    Watermark_record& r = out.record;
+    r.vertices = pyramid().fine_vertex_count();
+    r.faces = pyramid().fine_faces().size();
+    r.original_digest = original_->digest();
+    r.largest_side = original_->largest_side();
+    r.diagonal = original_->diagonal();
+    r.pyramid_coarse_vertices = pyramid().coarse_vertex_count();
+    r.min_triangle_angle = options_.min_triangle_angle;
+    r.max_normal_change = options_.max_normal_change;
+    r.level = choice.level->vertex_count();
+    r.closed_loop = options_.closed_loop;
+    r.strength = options_.strength;
+    r.threshold = options_.threshold;
+    r.bits = choice.fitting_bits;
+    r.requested_bits = requested;
+    r.message_bytes = message.size();
+    r.message = message;
+    r.marked = choice.marked;
+    r.rms = internal::rms_displacement(fine, pyramid().original_positions(), r.diagonal, &r.max);
+    const auto x = extract_watermark_bits(*choice.level, fine, r, Extractor::sign);
+    out.unattacked_correlation = linear_correlation(x, w).value;
+    std::size_t wrong = 0;
+    for (std::size_t k = 0; k < w.size(); ++k) wrong += (x[k] != w[k]);
+    out.unattacked_bit_errors = double(wrong) / double(std::max<std::size_t>(1, w.size()));
+    out.positions = std::move(fine);
+    out.watermark = w;
+    return out;
+  }
+
+  Embedding_options options_;
+  std::shared_ptr<const internal::Watermark_original<Kernel>> original_;
+  std::vector<std::size_t> ladder_;
+};
+
+namespace internal {
+
+// The one place where the embedding's named parameters become Embedding_options.
+template <typename NamedParameters>
+Embedding_options embedding_options(const NamedParameters& np)
+{
+  using CGAL::parameters::choose_parameter;
+  using CGAL::parameters::get_parameter;
+  Embedding_options o;
+  o.bits = choose_parameter(get_parameter(np, internal_np::number_of_bits), o.bits);
+  o.strength = choose_parameter(get_parameter(np, internal_np::strength), o.strength);
+  o.target_rms = choose_parameter(get_parameter(np, internal_np::target_rms), o.target_rms);
+  o.threshold = choose_parameter(get_parameter(np, internal_np::threshold), o.threshold);
+  o.coarse_vertices = choose_parameter(get_parameter(np, internal_np::coarse_vertices), o.coarse_vertices);
+  o.closed_loop = choose_parameter(get_parameter(np, internal_np::closed_loop), o.closed_loop);
+  o.iterations = choose_parameter(get_parameter(np, CGAL::internal_np::number_of_iterations), o.iterations);
+  o.min_triangle_angle = choose_parameter(get_parameter(np, internal_np::min_triangle_angle), o.min_triangle_angle);
+  o.max_normal_change = choose_parameter(get_parameter(np, internal_np::max_normal_change), o.max_normal_change);
+  return o;
+}
+
+} // namespace internal
+
+/// \ingroup cgal_wm_watermark
+/// Marks `tm` with the watermark of `key`: builds the pyramid of `tm`, embeds (random bits, or
+/// a text message) and writes the marked positions through the vertex point map of `tm`, or
+/// through `output_vertex_point_map` when given (then `tm` is left unchanged). To mark many
+/// copies of one original, build a Watermark_embedder once instead.
+///
+/// \tparam TriangleMesh a model of `FaceListGraph` and `HalfedgeGraph`
+/// \param tm the original; its faces are those of the marked copy
+/// \param key the owner's secret key
+/// \param np optional named parameters among those below
+///
+/// | named parameter | meaning | default |
+/// |---|---|---|
+/// | `vertex_point_map` | the positions read (and written unless an output map is given) | internal point map of `tm` |
+/// | `cgal_wm::parameters::output_vertex_point_map` | where the marked positions go (same value type) | `vertex_point_map` |
+/// | `cgal_wm::parameters::number_of_bits` (`std::size_t`) | watermark bits requested | `defaults::bits` (250) |
+/// | `cgal_wm::parameters::message` (`std::string`) | embed this text (1 to 255 bytes, see payload.h) instead of random bits | none |
+/// | `cgal_wm::parameters::strength` (`double`) | alpha, which sets the distortion budget | `defaults::strength` (0.08) |
+/// | `cgal_wm::parameters::target_rms` (`double`) | distortion budget as RMS displacement / diagonal; replaces alpha's when positive | 0 |
+/// | `cgal_wm::parameters::threshold` (`double`) | T, shortest edge of a marked vertex / largest side | `defaults::threshold` (0.03) |
+/// | `cgal_wm::parameters::coarse_vertices` (`std::size_t`) | the watermark level; 0 searches the ladder | 0 |
+/// | `cgal_wm::parameters::closed_loop` (`bool`) | closed loop, or the paper's open loop | `true` |
+/// | `number_of_iterations` (`unsigned`) | Gauss–Newton iterations per closed-loop round | `defaults::iterations` (4) |
+/// | `cgal_wm::parameters::min_triangle_angle`, `max_normal_change` (`double`, degrees) | pyramid collapse filter | 10, 60 |
+///
+/// \return the embedding: marked positions, the record (write it with write_record()), the
+///   embedded bits and the unattacked self-check.
+/// \throws as Watermark_embedder's constructor, and Message_error for a message that does
+///   not fit.
+template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
+auto embed_watermark(TriangleMesh& tm, const std::string& key,
+                     const NamedParameters& np = CGAL::parameters::default_values())
+{
+  using CGAL::parameters::choose_parameter;
+  using CGAL::parameters::get_parameter;
+  using VPM = typename CGAL::GetVertexPointMap<TriangleMesh, NamedParameters>::type;
+  using Kernel = typename CGAL::Kernel_traits<typename boost::property_traits<VPM>::value_type>::Kernel;
+  const VPM vpm = choose_parameter(get_parameter(np, CGAL::internal_np::vertex_point),
+                                   get_property_map(CGAL::vertex_point, tm));
+  const Watermark_embedder<Kernel> embedder(tm, internal::embedding_options(np), np);
+  const std::string message = choose_parameter(get_parameter(np, internal_np::message), std::string());
+  auto result = message.empty() ? embedder.embed(key) : embedder.embed_message(key, message);
+  auto out = choose_parameter(get_parameter(np, internal_np::output_vertex_point_map), vpm);
+  std::size_t i = 0;
+  for (auto v : vertices(tm)) put(out, v, result.positions[i++]);
+  return result;
+}
+
+} // namespace cgal_wm
+
+#endif // CGAL_WM_EMBEDDING_H

@@ -1,0 +1,24 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+// defaults.h: the defaults are the documented values, and the record agrees with them.
+
+#include <cgal_wm/defaults.h>
+#include <cgal_wm/record.h>
+
+#include <catch2/catch.hpp>
+
+TEST_CASE("defaults are the documented values and the record's defaults agree", "[defaults]")
+{
+  namespace d = cgal_wm::defaults;
+  CHECK(d::bits == 250);
+  CHECK(d::strength == 0.08);
+  CHECK(d::threshold == 0.03);
+  CHECK(d::max_false_positive_rate == 1e-6);
+  CHECK(d::min_triangle_angle == 10.);
+  CHECK(d::max_normal_change == 60.);
+  const cgal_wm::Watermark_record r;
+  CHECK(r.min_triangle_angle == d::min_triangle_angle);
+  CHECK(r.max_normal_change == d::max_normal_change);
+  CHECK(r.strength == d::strength);
+  CHECK(r.threshold == d::threshold);
+  CHECK(r.extractor == "sign");
+}

@@ -1,0 +1,220 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+// detection.h (docs/algorithm.md §5): Watermark_detector, the decision, detect_watermark().
+
+#include "test_util.h"
+
+#include <cgal_wm/attacks.h>
+#include <cgal_wm/detection.h>
+#include <cgal_wm/embedding.h>
+
+#include <sstream>
+#include <thread>
+
+using test::K;
+using test::Mesh;
+using test::Point;
+
+using test::with_positions;
+
+namespace {
+
+// The fraction of 20,000 random keys whose p-value against `positions` is at most 0.01. The
+// extracted bits do not depend on the key, so they are extracted once and only the decision
+// is repeated.
+double low_p_rate(const cgal_wm::Watermark_detector<K>& det, const std::vector<Point>& positions, std::uint64_t seed)
+{
+  const std::size_t trials = 20000;
+  const auto extracted = det.detect(positions, "any key").extracted;
+  std::size_t low = 0;
+  cgal_wm::Keyed_generator g(seed);
+  for (std::size_t t = 0; t < trials; ++t)
+    low += cgal_wm::decide_watermark(extracted, det.record(), "k" + std::to_string(g.next())).p_value <= 0.01;
+  return double(low) / double(trials);
+}
+
+} // namespace
+
+TEST_CASE("wrong keys, unmarked copies and other models are not detected, and p-values are calibrated",
+          "[detection]")
+{
+  const Mesh m = test::load("head");
+  const cgal_wm::Watermark_embedder<K> e(m);
+  const auto marked = e.embed("owner");
+  const cgal_wm::Watermark_detector<K> det(m, marked.record);
+  CHECK(det.detect(marked.positions, "owner").detected);
+  CHECK_FALSE(det.detect(marked.positions, "someone else").detected);
+  // the unmarked original: every offset is exactly zero, so every bit is an erasure
+  const auto plain = det.detect(m, "owner");
+  CHECK_FALSE(plain.detected);
+  CHECK(plain.erased == marked.record.bits);
+  // an unmarked but perturbed copy (noise instead of a mark)
+  Mesh noisy = m;
+  cgal_wm::add_uniform_noise(noisy, 0.002, 99);
+  CHECK_FALSE(det.detect(noisy, "owner").detected);
+  // another model entirely: the record refuses it
+  const Mesh other = test::load("elephant");
+  CHECK_THROWS_AS(cgal_wm::Watermark_detector<K>(other, marked.record), cgal_wm::Record_error);
+
+  // Calibration: random keys against the marked copy and against the noisy copy; the rate of
+  // p <= 0.01 must be 0.01 (at most, the statistic being discrete). 20,000 keys put the
+  // binomial standard deviation at 0.0007: the bounds are four of them. (1,000 keys, as
+  // before, gave 0.003 on the marked copy: 3 of an expected 10, a 1% tail of chance.)
+  const double on_marked = low_p_rate(det, marked.positions, 2026);
+  const auto noisy_positions = cgal_wm::get_positions(noisy);
+  const double on_noisy = low_p_rate(det, std::vector<Point>(noisy_positions.begin(), noisy_positions.end()), 7);
+  INFO("empirical rate of p <= 0.01: marked copy " << on_marked << ", unmarked noisy copy " << on_noisy);
+  CHECK(on_marked >= 0.007);
+  CHECK(on_marked <= 0.013);
+  CHECK(on_noisy >= 0.007);
+  CHECK(on_noisy <= 0.013);
+}
+
+TEST_CASE("a message survives an unattacked round trip and is reported unreadable when damaged",
+          "[detection][payload]")
+{
+  const Mesh m = test::load("head");
+  const cgal_wm::Watermark_embedder<K> e(m);
+  const std::string text = "(c) ACME"; // 8 bytes: 204 coded bits
+  const auto marked = e.embed_message("shop key", text);
+  CHECK(marked.record.message_bytes == text.size());
+  CHECK(marked.record.bits >= cgal_wm::message_coded_bits(text.size()));
+  const cgal_wm::Watermark_detector<K> det(m, marked.record);
+  const auto r = det.detect(marked.positions, "shop key");
+  CHECK(r.message_valid);
+  CHECK(r.message == text);
+  CHECK(r.detected);
+  // heavy noise destroys the mark: the message must be unreadable, never a different text
+  Mesh wrecked = with_positions(m, marked.positions);
+  cgal_wm::add_uniform_noise(wrecked, 0.05, 3);
+  const auto w = det.detect(wrecked, "shop key");
+  CHECK_FALSE(w.message_valid);
+  CHECK(w.message.empty());
+  CHECK_FALSE(w.detected);
+  // moderate noise: the message may be lost, but the correlation still proves the mark, and
+  // a message is either read exactly or reported unreadable
+  Mesh noisy = with_positions(m, marked.positions);
+  cgal_wm::add_uniform_noise(noisy, 0.0015, 4);
+  const auto n = det.detect(noisy, "shop key");
+  CHECK(n.detected);
+  CHECK((n.message_valid ? n.message == text : n.message.empty()));
+  // the wrong key cannot read it either
+  const auto k = det.detect(marked.positions, "other key");
+  CHECK_FALSE(k.message_valid);
+  CHECK_FALSE(k.detected);
+}
+
+TEST_CASE("multiple watermarking: a second mark on a marked copy leaves both detectable", "[detection]")
+{
+  const Mesh m = test::load("elephant");
+  const cgal_wm::Watermark_embedder<K> first(m);
+  const auto a = first.embed("first owner");
+  const Mesh ma = with_positions(m, a.positions);
+  for (const bool same_level : {true, false}) {
+    cgal_wm::Embedding_options o;
+    if (same_level) o.coarse_vertices = a.record.level;
+    else {
+      o.bits = 350;
+      o.strength = 0.04;
+      o.coarse_vertices = a.record.level / 2;
+    }
+    const cgal_wm::Watermark_embedder<K> second(ma, o);
+    const auto b = second.embed("second owner");
+    INFO((same_level ? "same level" : "other level") << ": second mark at level " << b.record.level);
+    const auto ra = cgal_wm::Watermark_detector<K>(m, a.record).detect(b.positions, "first owner");
+    const auto rb = cgal_wm::Watermark_detector<K>(ma, b.record).detect(b.positions, "second owner");
+    INFO("first " << ra.correlation << ", second " << rb.correlation);
+    CHECK(ra.detected);
+    CHECK(rb.detected);
+  }
+}
+
+TEST_CASE("one pyramid fingerprints many buyers, and detectors share it across threads", "[detection]")
+{
+  const Mesh m = test::load("head");
+  const cgal_wm::Watermark_embedder<K> e(m);
+  std::vector<cgal_wm::Embedding_result<K>> copies;
+  for (int i = 0; i < 4; ++i) copies.push_back(e.embed("buyer " + std::to_string(i)));
+  std::vector<cgal_wm::Watermark_detector<K>> detectors;
+  for (int i = 0; i < 4; ++i) {
+    detectors.emplace_back(e, copies[std::size_t(i)].record);
+    detectors.back().set_extractor(cgal_wm::Extractor::differential);
+  }
+  std::vector<double> serial, parallel(16);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const auto r = detectors[std::size_t(i)].detect(copies[std::size_t(j)].positions, "buyer " + std::to_string(i));
+      CHECK(r.detected == (i == j));
+      serial.push_back(r.correlation);
+    }
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int j = 0; j < 4; ++j)
+        parallel[std::size_t(4 * t + j)] =
+            detectors[std::size_t(t)].detect(copies[std::size_t(j)].positions, "buyer " + std::to_string(t)).correlation;
+    });
+  for (auto& t : threads) t.join();
+  CHECK(parallel == serial);
+  // a detector built from the mesh agrees with one sharing the embedder's pyramid
+  const cgal_wm::Watermark_detector<K> rebuilt(m, copies[0].record);
+  CHECK(rebuilt.detect(copies[0].positions, "buyer 0").correlation ==
+        cgal_wm::Watermark_detector<K>(e, copies[0].record).detect(copies[0].positions, "buyer 0").correlation);
+}
+
+TEST_CASE("records round-trip through text, and detection says what a suspect lacks", "[detection][record]")
+{
+  const Mesh m = test::load("head");
+  const auto rec = cgal_wm::Watermark_embedder<K>(m).embed("k").record;
+  std::stringstream ss;
+  cgal_wm::write_record(ss, rec);
+  const auto back = cgal_wm::read_record(ss);
+  CHECK(back.level == rec.level);
+  CHECK(back.bits == rec.bits);
+  CHECK(back.original_digest == rec.original_digest);
+  REQUIRE(back.marked.size() == rec.marked.size());
+  for (std::size_t i = 0; i < rec.marked.size(); ++i) {
+    CHECK(back.marked[i].vertex == rec.marked[i].vertex);
+    CHECK(back.marked[i].min_edge == rec.marked[i].min_edge);
+  }
+  std::stringstream bad1("not a record\n");
+  CHECK_THROWS_AS(cgal_wm::read_record(bad1), cgal_wm::Record_error);
+  std::stringstream bad2("cgal_wm-record 99\nend\n");
+  CHECK_THROWS_WITH(cgal_wm::read_record(bad2), Catch::Contains("version 99"));
+  std::string text = ss.str();
+  std::stringstream truncated(text.substr(0, text.size() / 2));
+  CHECK_THROWS_AS(cgal_wm::read_record(truncated), cgal_wm::Record_error);
+  // a suspect with another vertex count says what is missing
+  const cgal_wm::Watermark_detector<K> det(m, rec);
+  CHECK_THROWS_WITH(det.detect(std::vector<Point>(10), "k"), Catch::Contains("connectivity"));
+}
+
+TEST_CASE("detect_watermark and detect_copy use the record's original, and another original is refused",
+          "[detection]")
+{
+  const Mesh m = test::load("head");
+  const auto marked = cgal_wm::Watermark_embedder<K>(m).embed("owner");
+  Mesh suspect = cgal_wm::reorder_vertices(with_positions(m, marked.positions), 12);
+  cgal_wm::apply_similarity(suspect, cgal_wm::random_similarity(11));
+  const cgal_wm::Watermark_detector<K> det(m, marked.record);
+  const auto own = det.detect_copy(suspect, "owner");
+  const auto given = det.detect_copy(m, suspect, "owner");
+  CHECK(own.detected);
+  CHECK(own.registered);
+  CHECK(own.resampled);
+  CHECK(own.correlation == given.correlation);
+  const auto free = cgal_wm::detect_watermark(m, suspect, marked.record, "owner");
+  CHECK(free.correlation == own.correlation);
+  CHECK_FALSE(cgal_wm::detect_watermark(m, suspect, marked.record, "someone else").detected);
+  // switches by named parameter
+  CHECK_THROWS_AS(cgal_wm::detect_watermark(m, suspect, marked.record, "owner", cgal_wm::parameters::resampling(false)),
+                  cgal_wm::Mismatch_error);
+  const auto strict = cgal_wm::detect_watermark(m, suspect, marked.record, "owner",
+                                                cgal_wm::parameters::max_false_positive_rate(1e-300));
+  CHECK(strict.max_false_positive_rate == 1e-300);
+  CHECK(strict.p_value == own.p_value);
+  // an original that is not the record's
+  Mesh moved = m;
+  cgal_wm::add_uniform_noise(moved, 1e-4, 1);
+  CHECK_THROWS_AS(det.detect_copy(moved, suspect, "owner"), cgal_wm::Record_error);
+  CHECK_THROWS_AS(cgal_wm::detect_watermark(moved, suspect, marked.record, "owner"), cgal_wm::Record_error);
+}

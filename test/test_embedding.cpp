@@ -1,0 +1,162 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+// embedding.h (docs/algorithm.md §4): Watermark_embedder, embed_watermark(), thread safety.
+
+#include "test_util.h"
+
+#include <cgal_wm/detection.h>
+#include <cgal_wm/embedding.h>
+#include <cgal_wm/metrics.h>
+
+#include <thread>
+
+using test::K;
+using test::Mesh;
+using test::Point;
+
+using test::with_positions;
+
+namespace {
+
+void check_closed_loop(const std::string& name)
+{
+  const Mesh m = test::load(name);
+  cgal_wm::Embedding_options closed_o, open_o;
+  open_o.closed_loop = false;
+  const cgal_wm::Watermark_embedder<K> closed(m, closed_o), open(m, open_o);
+  const auto c = closed.embed("owner key");
+  const auto o = open.embed("owner key");
+  INFO(name << ": " << c.record.bits << " bits at level " << c.record.level << ", closed corr "
+            << c.unattacked_correlation << " rms " << c.record.rms << " max " << c.record.max << "; open corr "
+            << o.unattacked_correlation << " rms " << o.record.rms << " max " << o.record.max);
+  // As many bits as fit of the 250 requested, reported in the record; the closed loop gives
+  // up the few vertices whose coarse edits barely reach the re-analysed level.
+  CHECK(c.record.bits >= 150);
+  CHECK(c.record.bits >= o.record.bits * 9 / 10);
+  CHECK(c.record.requested_bits == 250);
+  CHECK(c.unattacked_correlation >= 0.99);
+  CHECK(c.record.rms <= o.record.rms * (1. + 1e-3));
+  // no spikes: the largest displacement stays within 15 times the RMS one
+  CHECK(c.record.max <= 15. * c.record.rms);
+  // and the surface distance agrees with the vertex measure
+  const auto d = cgal_wm::surface_distance(m, with_positions(m, c.positions));
+  CHECK(d.rms <= c.record.rms * 1.5);
+  CHECK(d.max <= c.record.max * 1.5);
+  // detection through the record sees the same correlation
+  const cgal_wm::Watermark_detector<K> det(m, c.record);
+  const auto r = det.detect(c.positions, "owner key");
+  CHECK(r.correlation == Approx(c.unattacked_correlation));
+  CHECK(r.detected);
+  CHECK(r.p_value < 1e-20);
+}
+
+} // namespace
+
+TEST_CASE("closed loop carries every bit at no more distortion than the paper's open loop", "[embedding]")
+{
+  for (const char* name : {"head", "elephant"}) check_closed_loop(name);
+}
+
+TEST_CASE("closed loop carries every bit on every test mesh", "[embedding][sweep]")
+{
+  for (const auto& name : test::all_meshes()) check_closed_loop(name);
+}
+
+TEST_CASE("embedding is deterministic and depends on the key", "[embedding]")
+{
+  const Mesh m = test::load("elephant");
+  const cgal_wm::Watermark_embedder<K> e(m);
+  const auto a = e.embed("alpha"), b = e.embed("alpha"), c = e.embed("beta");
+  CHECK(a.positions == b.positions);
+  CHECK(a.watermark == b.watermark);
+  CHECK(a.positions != c.positions);
+  std::vector<std::uint32_t> va, vc;
+  for (const auto& v : a.record.marked) va.push_back(v.vertex);
+  for (const auto& v : c.record.marked) vc.push_back(v.vertex);
+  CHECK(va != vc);
+  // the level is one of the ladder's, and every marked vertex passes the threshold
+  CHECK(std::count(e.levels().begin(), e.levels().end(), a.record.level) == 1);
+  for (const auto& mv : a.record.marked) CHECK(mv.min_edge > 0.03 * a.record.largest_side);
+}
+
+TEST_CASE("bad options and meshes too small are refused with clear errors", "[embedding]")
+{
+  const Mesh m = test::load("head");
+  cgal_wm::Embedding_options o;
+  o.strength = 0.;
+  CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(m, o), cgal_wm::Error);
+  o = cgal_wm::Embedding_options();
+  o.coarse_vertices = num_vertices(m);
+  CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(m, o), cgal_wm::Invalid_mesh_error);
+  o = cgal_wm::Embedding_options();
+  o.threshold = 10.; // no vertex has edges ten times the model's size
+  CHECK_THROWS_WITH(cgal_wm::Watermark_embedder<K>(m, o).embed("k"), Catch::Contains("lower the threshold"));
+  CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(m).embed_message("k", std::string(200, 'x')), cgal_wm::Message_error);
+}
+
+TEST_CASE("embed_watermark marks the mesh in place, or into an output map, as the embedder does",
+          "[embedding]")
+{
+  const Mesh m = test::load("head");
+  cgal_wm::Embedding_options o;
+  o.bits = 120;
+  o.closed_loop = false;
+  o.threshold = 0.02;
+  const auto expected = cgal_wm::Watermark_embedder<K>(m, o).embed("k");
+  Mesh in_place = m;
+  const auto r = cgal_wm::embed_watermark(
+      in_place, "k",
+      cgal_wm::parameters::number_of_bits(120, cgal_wm::parameters::closed_loop(false, cgal_wm::parameters::threshold(0.02))));
+  CHECK(r.positions == expected.positions);
+  CHECK(r.record.bits == expected.record.bits);
+  const auto written = cgal_wm::get_positions(in_place);
+  CHECK(std::vector<Point>(written.begin(), written.end()) == expected.positions);
+  // into another property map; the mesh keeps its points
+  Mesh other = m;
+  auto out = other.add_property_map<Mesh::Vertex_index, Point>("v:marked").first;
+  cgal_wm::embed_watermark(other, "k",
+                           cgal_wm::parameters::output_vertex_point_map(
+                               out, cgal_wm::parameters::number_of_bits(
+                                        120, cgal_wm::parameters::closed_loop(false, cgal_wm::parameters::threshold(0.02)))));
+  const auto kept = cgal_wm::get_positions(other);
+  CHECK(std::vector<Point>(kept.begin(), kept.end()) == std::vector<Point>(m.points().begin(), m.points().end()));
+  std::size_t i = 0;
+  for (auto v : vertices(other)) CHECK(out[v] == expected.positions[i++]);
+  // a message by named parameter
+  Mesh with_message = m;
+  const auto msg = cgal_wm::embed_watermark(with_message, "k", cgal_wm::parameters::message("(c) ACME"));
+  CHECK(msg.record.message == "(c) ACME");
+  CHECK(cgal_wm::Watermark_detector<K>(m, msg.record).detect(with_message, "k").message == "(c) ACME");
+}
+
+TEST_CASE("embedders are safe to share between threads: concurrent results equal serial ones", "[embedding]")
+{
+  const Mesh m = test::load("head");
+  const std::vector<std::string> keys{"one", "two", "three", "four"};
+  std::vector<cgal_wm::Embedding_result<K>> serial, parallel(keys.size());
+  {
+    const cgal_wm::Watermark_embedder<K> e(m);
+    for (const auto& k : keys) serial.push_back(e.embed(k));
+  }
+  // a fresh embedder, so that the threads race to build the analysed levels
+  const cgal_wm::Watermark_embedder<K> e(m);
+  std::vector<std::thread> threads;
+  for (std::size_t i = 0; i < keys.size(); ++i) threads.emplace_back([&, i] { parallel[i] = e.embed(keys[i]); });
+  for (auto& t : threads) t.join();
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    CHECK(parallel[i].positions == serial[i].positions);
+    CHECK(parallel[i].record.level == serial[i].record.level);
+  }
+}
+
+TEST_CASE("embedding is generic: Polyhedron_3 gives the Surface_mesh result", "[embedding][generic]")
+{
+  const Mesh sm = test::load("head");
+  const test::Polyhedron poly = test::load<test::Polyhedron>("head");
+  const auto a = cgal_wm::Watermark_embedder<K>(sm).embed("k");
+  const auto b = cgal_wm::Watermark_embedder<K>(poly).embed("k");
+  CHECK(a.positions == b.positions);
+  CHECK(a.record.original_digest == b.record.original_digest);
+  test::Polyhedron marked = poly;
+  cgal_wm::set_positions(marked, b.positions);
+  CHECK(cgal_wm::Watermark_detector<K>(poly, b.record).detect(marked, "k").detected);
+}

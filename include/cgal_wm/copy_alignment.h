@@ -1,0 +1,150 @@
+// Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef CGAL_WM_COPY_ALIGNMENT_H
+#define CGAL_WM_COPY_ALIGNMENT_H
+
+/// \file copy_alignment.h
+/// Bringing any copy into the original's frame and connectivity before extraction
+/// (docs/algorithm.md §5): a copy with the original's connectivity is registered from its
+/// vertex correspondences (`fit_similarity_trimmed()`), any other one by
+/// register_suspect() and then resampled onto the original (resample_onto_original()).
+
+#include <cgal_wm/defaults.h>
+#include <cgal_wm/exceptions.h>
+#include <cgal_wm/internal/geometry.h>
+#include <cgal_wm/pyramid.h>
+#include <cgal_wm/registration.h>
+#include <cgal_wm/resampling.h>
+#include <cgal_wm/similarity.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+namespace cgal_wm {
+
+/// \ingroup cgal_wm_watermark
+/// What copy detection may do to bring a suspect into the original's frame and connectivity
+/// (a plain struct; detect_watermark() builds it from named parameters).
+struct Copy_detection_options {
+  /// Register the suspect onto the original (similarity) unless it is already in the
+  /// original's frame: same connectivity and an RMS vertex distance to the original below
+  /// `in_frame_distance` of the diagonal. Default true.
+  bool registration = true;
+  /// See `registration`. Default `defaults::in_frame_distance` (0.01).
+  double in_frame_distance = defaults::in_frame_distance;
+  /// Resample a suspect whose connectivity differs from the original's. Default true.
+  bool resampling = true;
+  /// Fraction of the vertex pairs left out of the similarity fit of a suspect with the
+  /// original's connectivity (see `fit_similarity_trimmed()`). Default
+  /// `registration_defaults.final_trim`. Registration and resampling of other suspects run with
+  /// their own defaults (call register_suspect() and resample_onto_original() directly to
+  /// change them).
+  double correspondence_trim = registration_defaults.final_trim;
+};
+
+/// \ingroup cgal_wm_watermark
+/// A suspect in the original's frame and connectivity, and how it got there.
+template <typename Point>
+struct Copy_alignment {
+  std::vector<Point> positions;   ///< one per original vertex
+  std::vector<char> missing;      ///< one flag per original vertex when resampled, else empty
+  bool registered = false;        ///< a similarity was applied
+  Similarity transform;           ///< suspect -> original frame (identity if not registered)
+  double registration_residual = 0.; ///< RMS residual / diagonal of the registration
+  bool resampled = false;         ///< resampled onto the original's connectivity
+  std::size_t matched = 0, projected = 0, missing_count = 0; ///< resampling counts (vertices)
+  double registration_seconds = 0., resampling_seconds = 0.; ///< time per stage
+};
+
+namespace internal {
+
+template <typename Point, typename Range>
+std::vector<Point> to_points(const Range& points)
+{
+  std::vector<Point> out;
+  out.reserve(points.size());
+  for (const auto& p : points) out.push_back(to_double_point<Point>(p));
+  return out;
+}
+
+// Registers `work` onto the original in place (unless it is in the original's frame).
+template <typename Kernel, typename TriangleMesh, typename Point>
+void register_copy(const Mesh_pyramid<Kernel>& pyramid, const TriangleMesh& original, TriangleMesh& work, bool same,
+                   double diagonal, const Copy_detection_options& o, Copy_alignment<Point>& a)
+{
+  bool in_frame = false;
+  if (same) {
+    const auto sp = get_positions(work);
+    const auto& op = pyramid.original_positions();
+    double sum = 0.;
+    for (std::size_t i = 0; i < op.size(); ++i) sum += CGAL::to_double(CGAL::squared_distance(sp[i], op[i]));
+    in_frame = std::sqrt(sum / double(op.size())) < o.in_frame_distance * diagonal;
+  }
+  if (!o.registration || in_frame) return;
+  if (same) {
+    // Vertex i of the suspect is vertex i of the original: fit the similarity to those pairs
+    // rather than to nearest points, which noise biases near sharp edges.
+    const auto fit = fit_similarity_trimmed(to_eigen(get_positions(work)), to_eigen(pyramid.original_positions()),
+                                            std::clamp(o.correspondence_trim, 0., 0.9));
+    a.transform = fit.transform;
+    a.registration_residual = fit.rms / diagonal;
+  } else {
+    const auto reg = register_suspect(original, work);
+    a.transform = reg.transform;
+    a.registration_residual = reg.residual;
+  }
+  apply_similarity(work, a.transform);
+  a.registered = true;
+}
+
+} // namespace internal
+
+/// \ingroup cgal_wm_watermark
+/// Brings `suspect` into the frame and connectivity of `original` (the mesh `pyramid` was
+/// built from): registration unless it is already in the frame, and resampling when its
+/// connectivity (vertex count, order or faces) differs from the original's.
+/// \param diagonal the original's bounding-box diagonal (the record's)
+/// \throws Mismatch_error if the connectivity differs and `o.resampling` is false.
+template <typename Kernel, typename TriangleMesh>
+Copy_alignment<typename Kernel::Point_3> align_copy(const Mesh_pyramid<Kernel>& pyramid, const TriangleMesh& original,
+                                                    const TriangleMesh& suspect, double diagonal,
+                                                    const Copy_detection_options& o = Copy_detection_options())
+{
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  bool same = true;
+  try {
+    check_same_connectivity(pyramid, suspect);
+  } catch (const Mismatch_error&) {
+    same = false;
+  }
+  if (!same && !o.resampling)
+    throw Mismatch_error("cgal_wm: the suspect does not have the original's connectivity and resampling is off");
+  Copy_alignment<typename Kernel::Point_3> a;
+  TriangleMesh work = suspect;
+  auto t0 = Clock::now();
+  internal::register_copy(pyramid, original, work, same, diagonal, o, a);
+  a.registration_seconds = since(t0);
+  t0 = Clock::now();
+  if (same) {
+    a.positions = internal::to_points<typename Kernel::Point_3>(get_positions(work));
+  } else {
+    const auto rs = resample_onto_original(original, work);
+    a.positions = internal::to_points<typename Kernel::Point_3>(rs.positions);
+    a.missing = rs.missing;
+    a.matched = rs.matched;
+    a.projected = rs.projected;
+    a.missing_count = rs.missing_count;
+    a.resampled = true;
+  }
+  a.resampling_seconds = since(t0);
+  return a;
+}
+
+} // namespace cgal_wm
+
+#endif // CGAL_WM_COPY_ALIGNMENT_H

@@ -28,9 +28,10 @@ if [[ "${CGAL_WM_SKIP_PACKAGES:-0}" != 1 ]]; then
   CGAL_WM_REQUIRED_PACKAGES+=(meshlab xvfb xauth)
   ensure_packages
 fi
-build="${CGAL_WM_BUILD_DIR:-$CGAL_WM_BUILD_ROOT/demo}"
+build="$CGAL_WM_BUILD_ROOT/third-party"
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCGAL_WM_BUILD_TESTS=OFF -DCGAL_WM_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$build" -j"$(nproc)" --target cgal_wm_cli >/dev/null
+# attacks go through MeshLab; the marks and the verdicts through this command
 cli="$build/examples/cgal_wm"
 mkdir -p "$out"
 

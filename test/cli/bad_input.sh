@@ -45,11 +45,11 @@ printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty floa
 printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -3.59\n' >negative_index.off
 # found by fuzz_mesh: a PLY property before any element (an empty vector's back() in CGAL's reader)
 printf 'ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\nend_header\n0\n' >property_first.ply
-"$tool" attack original.off nan.ply >/dev/null
+"$tool" attack noise original.off nan.ply --amplitude 0 >/dev/null
 header=$(($(grep -boa end_header nan.ply | cut -d: -f1) + 11))
 nan_at() { printf '\x00\x00\x00\x00\x00\x00\xf8\x7f' | dd of="$1" bs=1 seek=$((header + 24 * $2)) conv=notrunc status=none; }
 nan_at nan.ply 0
-"$tool" attack marked.off suspect_nan.ply >/dev/null
+"$tool" attack noise marked.off suspect_nan.ply --amplitude 0 >/dev/null
 nan_at suspect_nan.ply 100
 mkdir adir
 printf 'k1' >key.txt

@@ -35,20 +35,15 @@ struct One_sided {
 template <typename Mesh>
 One_sided one_sided_distances(const Mesh& a, const Mesh& b)
 {
-  namespace PMP = CGAL::Polygon_mesh_processing;
   const double diag = cgal_wm::bounding_box_diagonal(a);
   One_sided r;
   for (int side = 0; side < 2; ++side) {
     const Mesh& from = side ? b : a;
     const Mesh& to = side ? a : b;
-    std::vector<typename Mesh::Point> pts;
-    PMP::sample_triangle_mesh(from, std::back_inserter(pts),
-                              CGAL::parameters::number_of_points_on_faces(2 * from.number_of_faces())
-                                  .do_sample_vertices(true)
-                                  .do_sample_edges(false)
-                                  .random_seed(12345u));
     std::vector<double> d;
-    cgal_wm::internal::distances_to(pts, to, d);
+    const auto vpm_from = get(CGAL::vertex_point, from);
+    const auto vpm_to = get(CGAL::vertex_point, to);
+    cgal_wm::internal::sample_distances(from, vpm_from, to, vpm_to, 2., 12345u, d);
     double s = 0., m = 0.;
     for (double x : d) {
       s += x * x;

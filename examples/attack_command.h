@@ -70,6 +70,13 @@ struct Attack_request {
   bool json = false;
 };
 
+// The library's message without its "cgal_wm: " prefix (the command adds its own).
+inline std::string library_message(const std::exception& e)
+{
+  const std::string w = e.what(), prefix = "cgal_wm: ";
+  return w.compare(0, prefix.size(), prefix) == 0 ? w.substr(prefix.size()) : w;
+}
+
 struct Attack_usage_error : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -121,7 +128,7 @@ inline Attack_request parse_attack_request(const std::vector<std::string>& args)
   try {
     attack = &cgal_wm::find_attack<Attack_mesh>(r.name);
   } catch (const cgal_wm::Error& e) {
-    throw Attack_usage_error(std::string("attack: ") + e.what());
+    throw Attack_usage_error("attack: " + library_message(e));
   }
   for (const auto& [name, text] : named) {
     if (name == "seed") {
@@ -136,7 +143,7 @@ inline Attack_request parse_attack_request(const std::vector<std::string>& args)
   try {
     cgal_wm::complete_arguments(*attack, r.args); // range checks before anything is read
   } catch (const cgal_wm::Error& e) {
-    throw Attack_usage_error(std::string("attack: ") + e.what());
+    throw Attack_usage_error("attack: " + library_message(e));
   }
   return r;
 }
@@ -175,7 +182,8 @@ inline int run_attack_request(const Attack_request& r)
   j["attack"] = r.name;
   j["output"] = r.output;
   j["seed"] = r.seed;
-  for (const auto& [k, v] : cgal_wm::complete_arguments(attack, r.args)) {
+  for (const auto& [name, v] : cgal_wm::complete_arguments(attack, r.args)) {
+    const std::string& k = name; // a structured binding cannot be captured before C++20
     const auto& p = *std::find_if(attack.parameters.begin(), attack.parameters.end(),
                                   [&](const cgal_wm::Attack_parameter& q) { return q.name == k; });
     j["parameters"][k] = !p.choices.empty() ? nlohmann::json(p.choices[std::size_t(v)])

@@ -10,6 +10,7 @@
 #include <cgal_wm/io.h>
 #include <cgal_wm/metrics.h>
 #include <cgal_wm/record.h>
+#include <cgal_wm/suspect_io.h>
 #include <cgal_wm/watermark.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -214,6 +215,38 @@ std::size_t drop_non_finite_vertices(Mesh& m)
 
 // The checks a suspect must pass to be registered: finite coordinates (after dropping) within
 // the library's magnitude limit and a non-zero extent.
+// A suspect as it comes: a valid triangle mesh is read as such (non-finite vertices dropped);
+// anything else the file holds as a polygon soup (non-manifold edges or vertices, polygons,
+// duplicated faces, several components...) is repaired into one. Sets `dropped` to the vertices
+// with non-finite coordinates and `repaired` to what the repair changed (empty when nothing).
+Mesh read_suspect_mesh(const std::string& path, std::size_t& dropped, std::string& repaired)
+{
+  Mesh m;
+  try {
+    cgal_wm::read_triangle_mesh(path, m);
+    dropped = drop_non_finite_vertices(m);
+    return m;
+  } catch (const cgal_wm::Invalid_mesh_error&) {
+    // The header checks run again first: they guard CGAL's readers against hostile files.
+    cgal_wm::internal::check_readable_mesh_file(path);
+  }
+  m.clear();
+  const auto r = [&] {
+    const cgal_wm::internal::Silence_cerr quiet;
+    return cgal_wm::read_suspect(path, m);
+  }();
+  dropped = r.non_finite_points;
+  std::ostringstream os;
+  os << "read as a polygon soup of " << r.input_points << " points and " << r.input_polygons << " polygons: ";
+  os << r.invalid_polygons << " invalid polygons, " << r.merged_points << " merged points, " << r.triangulated_polygons
+     << " polygons triangulated, " << r.degenerate_triangles << " degenerate and " << r.duplicate_triangles
+     << " duplicate triangles, " << r.isolated_points << " unused points dropped, " << r.duplicated_points
+     << " points duplicated to make it manifold; " << r.components << " components, " << r.vertices
+     << " vertices, " << r.faces << " faces";
+  repaired = os.str();
+  return m;
+}
+
 void check_suspect(const Mesh& m)
 {
   for (auto v : m.vertices())
@@ -335,6 +368,11 @@ json detection_json(const cgal_wm::Detection_result& d, double pfa, std::size_t 
   j["message"] = d.message_valid ? json(d.message) : json(nullptr);
   j["message_readable"] = d.has_message ? json(d.message_valid) : json(nullptr);
   j["dropped_vertices"] = dropped;
+  j["statistic"] = cgal_wm::statistic_name(d.statistic);
+  j["sign_p_value"] = d.sign_p_value;
+  j["informed_p_value"] = d.statistic == cgal_wm::Detection_statistic::sign ? json(nullptr) : json(d.informed_p_value);
+  j["informed_z"] = d.statistic == cgal_wm::Detection_statistic::sign ? json(nullptr) : json(d.informed_z);
+  j["informed_filter"] = d.statistic == cgal_wm::Detection_statistic::sign ? json(nullptr) : json(d.informed_filter);
   j["registered"] = d.registered;
   if (d.registered) {
     json t;
@@ -360,7 +398,7 @@ json detection_json(const cgal_wm::Detection_result& d, double pfa, std::size_t 
 int cmd_detect(const std::vector<std::string>& args)
 {
   const std::string usage =
-      "cgal_wm detect ORIGINAL SUSPECT (--key-file FILE | --key KEY) --record FILE [--max-pfa P] [--json]";
+      "cgal_wm detect ORIGINAL SUSPECT (--key-file FILE | --key KEY) --record FILE [--max-pfa P] [--statistic S] [--json]";
   po::options_description o("detect options (the key may also come from the environment variable CGAL_WM_KEY)");
   o.add_options()("original", po::value<std::string>()->required(), "the original (unmarked) mesh")(
       "suspect", po::value<std::string>()->required(), "the mesh to test");
@@ -369,6 +407,9 @@ int cmd_detect(const std::vector<std::string>& args)
       "max-pfa", po::value<std::string>()->default_value("1e-06"), "false-positive rate of the decision, in (0, 1)")(
       "no-registration", "do not register the suspect onto the original")(
       "no-resampling", "do not resample a suspect whose connectivity differs (it is then refused)")(
+      "statistic", po::value<std::string>()->default_value("sign"),
+      "what the decision rests on: sign (the sign test), informed (amplitudes against the original, "
+      "an estimated smoothing filter) or combined (both, union bound)")(
       "json", "print one JSON object on stdout");
   po::positional_options_description pos;
   pos.add("original", 1).add("suspect", 1);
@@ -378,29 +419,43 @@ int cmd_detect(const std::vector<std::string>& args)
   copy_options.resampling = !vm.count("no-resampling");
   const double pfa = real_option(vm, "detect", "max-pfa", 0., 1., true, true);
   const std::string key = read_key(vm, "detect");
+  cgal_wm::Detection_statistic statistic;
+  try {
+    statistic = cgal_wm::statistic_from_name(vm["statistic"].as<std::string>());
+  } catch (const cgal_wm::Error&) {
+    throw Usage_error("detect: --statistic takes sign, informed or combined");
+  }
 
   Clock clock;
   const auto record = read_record_file(vm["record"].as<std::string>(), key);
   const Mesh original = read_mesh(vm["original"].as<std::string>());
   cgal_wm::internal::check_input_mesh(original);
-  Mesh suspect = read_mesh(vm["suspect"].as<std::string>());
-  const std::size_t dropped = drop_non_finite_vertices(suspect);
+  std::size_t dropped = 0;
+  std::string repaired;
+  Mesh suspect = read_suspect_mesh(vm["suspect"].as<std::string>(), dropped, repaired);
   check_suspect(suspect);
   Progress progress(vm.count("quiet") > 0, original.number_of_vertices());
-  const auto detector =
+  auto detector =
       progress.step("rebuilding the original's pyramid", [&] { return cgal_wm::Watermark_detector<Kernel>(original, record); });
+  detector.set_statistic(statistic);
   const auto d = progress.step("detecting", [&] { return detector.detect_copy(original, suspect, key, pfa, copy_options); });
 
   if (vm.count("json")) {
     json j = detection_json(d, pfa, dropped);
+    j["suspect_repairs"] = repaired.empty() ? json(nullptr) : json(repaired);
     j["seconds"] = clock.seconds();
     print_json(j);
   } else {
     std::cout << (d.detected ? "DETECTED" : "not detected") << ": correlation " << d.correlation << " over " << d.bits
               << " bits (" << d.erased << " erased), p-value " << d.p_value << ", threshold " << d.threshold
               << " at false-positive rate " << pfa << "\n";
+    if (d.statistic != cgal_wm::Detection_statistic::sign)
+      std::cout << "statistic " << cgal_wm::statistic_name(d.statistic) << ": sign test p " << d.sign_p_value
+                << ", informed p " << d.informed_p_value << " (z " << d.informed_z << ", filter " << d.informed_filter
+                << ")\n";
     if (dropped)
       std::cout << "dropped " << dropped << " suspect vertices with non-finite coordinates (treated as missing)\n";
+    if (!repaired.empty()) std::cout << "suspect " << repaired << "\n";
     if (d.registered) std::cout << "registered: scale " << d.transform.scale << ", residual " << d.registration_residual << "\n";
     if (d.resampled)
       std::cout << "resampled: " << d.matched << " vertices matched, " << d.projected << " projected, " << d.missing

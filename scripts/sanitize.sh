@@ -62,10 +62,10 @@ tool="$asan/examples/cgal_wm"
 seeds="$fuzz/seeds"
 rm -rf "$seeds" && mkdir -p "$seeds/mesh" "$seeds/record" "$seeds/options"
 for m in head fandisk; do
-  "$tool" attack "$data/$m.off" "$seeds/$m.off" --simplify 0.05 >/dev/null
+  "$tool" attack simplify "$data/$m.off" "$seeds/$m.off" --keep 0.05 >/dev/null
   i=0
   for e in off ply obj stl; do
-    [[ $e == off ]] || "$tool" attack "$seeds/$m.off" "$seeds/$m.$e" >/dev/null
+    [[ $e == off ]] || "$tool" attack noise "$seeds/$m.off" "$seeds/$m.$e" --amplitude 0 >/dev/null
     { printf "\\x$(printf %02x $i)"; cat "$seeds/$m.$e"; } >"$seeds/mesh/$m-$e"
     i=$((i + 1))
   done

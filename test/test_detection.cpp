@@ -218,3 +218,44 @@ TEST_CASE("detect_watermark and detect_copy use the record's original, and anoth
   CHECK_THROWS_AS(det.detect_copy(moved, suspect, "owner"), cgal_wm::Record_error);
   CHECK_THROWS_AS(cgal_wm::detect_watermark(moved, suspect, marked.record, "owner"), cgal_wm::Record_error);
 }
+
+TEST_CASE("the detector decides on the sign test, the informed detector or both with a union bound",
+          "[detection]")
+{
+  const Mesh m = test::load("elephant");
+  cgal_wm::Watermark_embedder<K> embedder(m);
+  const auto copy = embedder.embed("owner");
+  Mesh smoothed = with_positions(m, copy.positions);
+  cgal_wm::laplacian_smooth(smoothed, 0.5, 15); // the low-pass attack the sign test loses
+  std::vector<Point> attacked;
+  for (auto v : vertices(smoothed)) attacked.push_back(smoothed.point(v));
+
+  cgal_wm::Watermark_detector<K> det(m, copy.record);
+  CHECK(det.statistic() == cgal_wm::Detection_statistic::sign);
+  const auto sign = det.detect(attacked, "owner");
+  CHECK(sign.statistic == cgal_wm::Detection_statistic::sign);
+  CHECK(sign.p_value == sign.sign_p_value);
+  CHECK(sign.informed_filter.empty());
+
+  det.set_statistic(cgal_wm::Detection_statistic::informed);
+  const auto informed = det.detect(attacked, "owner");
+  CHECK(informed.p_value == informed.informed_p_value);
+  CHECK(informed.sign_p_value == sign.p_value); // the sign test is always computed, unchanged
+  CHECK_FALSE(informed.informed_filter.empty());
+  CHECK(informed.detected);
+
+  det.set_statistic(cgal_wm::Detection_statistic::combined);
+  const auto both = det.detect(attacked, "owner");
+  CHECK(both.p_value == std::min(1., 2. * std::min(both.sign_p_value, both.informed_p_value)));
+  CHECK(both.detected);
+  CHECK(both.detected == (both.p_value <= both.max_false_positive_rate));
+
+  // the unmarked original and a wrong key stay undetected under every statistic
+  for (auto s : {cgal_wm::Detection_statistic::informed, cgal_wm::Detection_statistic::combined}) {
+    det.set_statistic(s);
+    CHECK_FALSE(det.detect(embedder.pyramid().original_positions(), "owner").detected);
+    CHECK_FALSE(det.detect(attacked, "not the owner").detected);
+  }
+  CHECK(cgal_wm::statistic_from_name("combined") == cgal_wm::Detection_statistic::combined);
+  CHECK_THROWS_AS(cgal_wm::statistic_from_name("median"), cgal_wm::Error);
+}

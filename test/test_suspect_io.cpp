@@ -126,7 +126,7 @@ TEST_CASE("suspect soups: non-manifold edges and vertices, inconsistent orientat
   CHECK(CGAL::is_closed(m));
 }
 
-TEST_CASE("suspect files: OFF and OBJ soups are read and repaired; bad files are clear errors", "[suspect_io]")
+TEST_CASE("suspect files: OFF and OBJ soups are read and repaired, bad files are clear errors", "[suspect_io]")
 {
   const std::string off = "suspect_soup_test.off", obj = "suspect_soup_test.obj", bad = "suspect_soup_test_bad.off";
   {

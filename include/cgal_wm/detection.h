@@ -13,6 +13,7 @@
 #include <cgal_wm/embedding.h>
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/extraction.h>
+#include <cgal_wm/informed_detection.h>
 #include <cgal_wm/internal/watermark_original.h>
 #include <cgal_wm/payload.h>
 #include <cgal_wm/random.h>
@@ -23,12 +24,45 @@
 
 #include <algorithm>
 #include <chrono>
+#include <mutex>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace cgal_wm {
+
+/// \ingroup cgal_wm_watermark
+/// The statistic a detector decides on.
+enum class Detection_statistic {
+  /// The sign test of the paper (eq. 7): the extracted bits' correlation with the key's bits,
+  /// with its exact null distribution. The default.
+  sign,
+  /// The informed amplitude detector of informed_detection.h: amplitudes against the original
+  /// with an estimated smoothing filter, p-value from the Rademacher tail (conservative).
+  informed,
+  /// Both, decided on `min(1, 2 min(p_sign, p_informed))`: a union bound, so the false-positive
+  /// promise holds whatever the dependence of the two, and the power is about the better one's
+  /// at half the rate.
+  combined
+};
+
+/// \ingroup cgal_wm_watermark
+/// The name of `s` ("sign", "informed", "combined").
+inline const char* statistic_name(Detection_statistic s)
+{
+  return s == Detection_statistic::sign ? "sign" : (s == Detection_statistic::informed ? "informed" : "combined");
+}
+
+/// \ingroup cgal_wm_watermark
+/// The statistic named `name`.
+/// \throws Error for any other name.
+inline Detection_statistic statistic_from_name(const std::string& name)
+{
+  for (auto s : {Detection_statistic::sign, Detection_statistic::informed, Detection_statistic::combined})
+    if (name == statistic_name(s)) return s;
+  throw Error("cgal_wm: unknown detection statistic '" + name + "' (sign, informed or combined)");
+}
 
 /// \ingroup cgal_wm_watermark
 /// The outcome of a detection.
@@ -57,6 +91,15 @@ struct Detection_result {
   std::string message;
   /// The extracted bits (+1, -1, 0 for erased), in record order.
   std::vector<int> extracted;
+
+  /// \name The statistic (see Detection_statistic)
+  /// @{
+  Detection_statistic statistic = Detection_statistic::sign; ///< the statistic `p_value` comes from
+  double sign_p_value = 1.;     ///< the sign test's p-value (always computed)
+  double informed_p_value = 1.; ///< the informed detector's p-value (1 when it did not run)
+  double informed_z = 0.;       ///< its T / sqrt(sum y^2), information only
+  std::string informed_filter;  ///< the attack filter it estimated (empty when it did not run)
+  /// @}
 
   /// \name Filled by `Watermark_detector::detect_copy()`
   /// @{
@@ -117,9 +160,10 @@ inline Detection_result decide_watermark(const std::vector<int>& extracted, cons
 /// the original's pyramid exactly as the embedding did (or shares an embedder's) and then
 /// tests suspects.
 ///
-/// Thread safety: everything is computed in the constructors; the `detect` functions are
-/// const and may run in several threads at once. `set_extractor()` is not synchronised: call
-/// it before sharing the detector.
+/// Thread safety: everything the sign test needs is computed in the constructors; the informed
+/// detector's reference is built on its first use under `std::call_once`. The `detect`
+/// functions are const and may run in several threads at once. `set_extractor()` and
+/// `set_statistic()` are not synchronised: call them before sharing the detector.
 template <typename Kernel = CGAL::Exact_predicates_inexact_constructions_kernel>
 class Watermark_detector {
 public:
@@ -170,6 +214,10 @@ public:
   void set_extractor(Extractor e) { extractor_ = e; }
   /// Goes back to the record's extractor.
   void reset_extractor() { extractor_.reset(); }
+  /// The statistic decided on. Default Detection_statistic::sign.
+  Detection_statistic statistic() const { return statistic_; }
+  /// Decides on `s` instead (not synchronised, like set_extractor()).
+  void set_statistic(Detection_statistic s) { statistic_ = s; }
 
   /// Tests positions in the original's connectivity and vertex order for the watermark of
   /// `key`, at false-positive rate `max_false_positive_rate`. Vertices flagged in `missing`
@@ -183,8 +231,12 @@ public:
       throw Mismatch_error("cgal_wm: the suspect has " + std::to_string(suspect.size()) + " vertices, the original " +
                            std::to_string(record_.vertices) +
                            "; use detect_copy() for a copy with other connectivity");
-    return decide_watermark(extract_watermark_bits(*level_, suspect, record_, extractor(), missing), record_, key,
-                            max_false_positive_rate);
+    Detection_result d = decide_watermark(extract_watermark_bits(*level_, suspect, record_, extractor(), missing),
+                                          record_, key, max_false_positive_rate);
+    d.sign_p_value = d.p_value;
+    d.statistic = statistic_;
+    if (statistic_ != Detection_statistic::sign) add_informed(d, suspect, key, max_false_positive_rate, missing);
+    return d;
   }
 
   /// Same as above for a mesh; it must have the original's connectivity and vertex order.
@@ -225,6 +277,40 @@ public:
   }
 
 private:
+  // The informed detector's reference, built on first use (std::call_once: detect() may run in
+  // several threads at once); shared by copies of the detector.
+  struct Informed_cache {
+    std::once_flag once;
+    std::unique_ptr<const Informed_reference<Kernel>> reference;
+  };
+
+  const Informed_reference<Kernel>& informed_reference() const
+  {
+    std::call_once(informed_->once, [&] {
+      informed_->reference = std::make_unique<const Informed_reference<Kernel>>(pyramid(), record_);
+    });
+    return *informed_->reference;
+  }
+
+  // Runs the informed detector on `suspect` and decides on the statistic in force.
+  void add_informed(Detection_result& d, const std::vector<Point_3>& suspect, const std::string& key, double pfa,
+                    const std::vector<char>* missing) const
+  {
+    Informed_detection_options o;
+    o.max_false_positive_rate = pfa;
+    const auto inf = detect_informed(informed_reference(), suspect, key, missing, o);
+    d.informed_p_value = inf.p_value;
+    d.informed_z = inf.z;
+    d.informed_filter = inf.filter.description();
+    d.p_value = statistic_ == Detection_statistic::informed ? inf.p_value
+                                                             : std::min(1., 2. * std::min(d.sign_p_value, inf.p_value));
+    d.detected = d.p_value <= pfa;
+    if (d.has_message && !d.message_valid && inf.message_valid) {
+      d.message_valid = true;
+      d.message = inf.message;
+    }
+  }
+
   Detection_result detect_aligned(const Copy_alignment<Point_3>& a, const std::string& key, double pfa) const
   {
     const auto t0 = std::chrono::steady_clock::now();
@@ -246,6 +332,8 @@ private:
   std::shared_ptr<const internal::Watermark_original<Kernel>> original_;
   const Watermark_level<Kernel>* level_ = nullptr;
   std::optional<Extractor> extractor_;
+  Detection_statistic statistic_ = Detection_statistic::sign;
+  std::shared_ptr<Informed_cache> informed_ = std::make_shared<Informed_cache>();
 };
 
 /// \ingroup cgal_wm_watermark
@@ -266,6 +354,7 @@ private:
 /// | `cgal_wm::parameters::registration` (`bool`) | register a suspect that is not in the original's frame | `true` |
 /// | `cgal_wm::parameters::resampling` (`bool`) | resample a suspect whose connectivity differs | `true` |
 /// | `cgal_wm::parameters::extractor` (`cgal_wm::Extractor`) | the extractor | the record's |
+/// | `cgal_wm::parameters::statistic` (`cgal_wm::Detection_statistic`) | the statistic decided on | `Detection_statistic::sign` |
 ///
 /// \throws Record_error if `record` was not made from `original`; Mismatch_error if the
 ///   connectivity differs and resampling is off.
@@ -280,6 +369,7 @@ Detection_result detect_watermark(const TriangleMesh& original, const TriangleMe
   using Kernel = typename CGAL::Kernel_traits<typename boost::property_traits<VPM>::value_type>::Kernel;
   Watermark_detector<Kernel> detector(original, record, np);
   detector.set_extractor(choose_parameter(get_parameter(np, internal_np::extractor), detector.extractor()));
+  detector.set_statistic(choose_parameter(get_parameter(np, internal_np::statistic), detector.statistic()));
   Copy_detection_options o;
   o.registration = choose_parameter(get_parameter(np, internal_np::registration), o.registration);
   o.resampling = choose_parameter(get_parameter(np, internal_np::resampling), o.resampling);

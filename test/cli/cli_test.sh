@@ -105,6 +105,25 @@ for bad in "crop --side w+" "simplify --keep 0" "simplify --keep 1.5" "laplacian
   check "attack $bad is an error" test "$s" -ge 2
   check "attack $bad writes nothing" test ! -e "$work/bad.off"
 done
+# the informed detector and the union of both tests, selectable
+s=$(status_of "$tool" attack laplacian "$work/marked.off" "$work/smoothed.off" --lambda 0.5 --iterations 15)
+check "attack laplacian exits 0" test "$s" -eq 0
+s=$(status_of "$tool" detect "$work/original.off" "$work/smoothed.off" --key k1 --record "$work/marked.off.wmrec" --statistic combined --json)
+check "detect --statistic combined decides (exit 0 or 1)" test "$s" -le 1
+for k in statistic sign_p_value informed_p_value informed_z informed_filter; do
+  check "detect --statistic combined --json has \"$k\"" grep -q "\"$k\":" "$work/out"
+done
+check "the combined statistic is reported" grep -q '"statistic":"combined"' "$work/out"
+s=$(status_of "$tool" detect "$work/original.off" "$work/original.off" --key k1 --record "$work/marked.off.wmrec" --statistic informed)
+check "the informed detector does not detect the unmarked original" test "$s" -eq 1
+s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key k1 --record "$work/marked.off.wmrec" --statistic median)
+check "an unknown statistic is a usage error" test "$s" -eq 2
+# a non-manifold suspect (vertex clustering leaves a soup) is read, repaired and decided
+s=$(status_of "$tool" attack cluster "$work/marked.off" "$work/clustered.off" --cell 0.005)
+check "attack cluster exits 0" test "$s" -eq 0
+s=$(status_of "$tool" detect "$work/original.off" "$work/clustered.off" --key k1 --record "$work/marked.off.wmrec" --json)
+check "a clustered (soup) suspect is decided, not refused" test "$s" -le 1
+check "its repair is reported" grep -q '"suspect_repairs":"read as a polygon soup' "$work/out"
 s=$(status_of "$tool" frobnicate)
 check "unknown verb is an error" test "$s" -ge 2
 check "no temporary files left behind" test -z "$(find "$work" -name '.cgal_wm-*')"

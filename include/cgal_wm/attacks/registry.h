@@ -292,7 +292,8 @@ Attack_arguments complete_arguments(const Attack<TriangleMesh>& attack, const At
 {
   Attack_arguments out;
   for (const auto& p : attack.parameters) out[p.name] = p.default_value;
-  for (const auto& [name, value] : given) {
+  for (const auto& [given_name, value] : given) {
+    const std::string& name = given_name; // a structured binding cannot be captured before C++20
     const auto it = std::find_if(attack.parameters.begin(), attack.parameters.end(),
                                  [&](const Attack_parameter& p) { return p.name == name; });
     if (it == attack.parameters.end())

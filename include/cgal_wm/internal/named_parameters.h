@@ -32,6 +32,7 @@ CGAL_WM_NP_TAG(max_false_positive_rate)
 CGAL_WM_NP_TAG(registration)
 CGAL_WM_NP_TAG(resampling)
 CGAL_WM_NP_TAG(extractor)
+CGAL_WM_NP_TAG(statistic)
 #undef CGAL_WM_NP_TAG
 
 } // namespace internal_np
@@ -112,6 +113,9 @@ CGAL_WM_NP_FUNCTION(resampling)
 /// \ingroup cgal_wm_watermark
 /// `extractor(cgal_wm::Extractor)`: the extractor to use instead of the record's.
 CGAL_WM_NP_FUNCTION(extractor)
+/// `statistic(cgal_wm::Detection_statistic)`: the statistic detection decides on (sign test,
+/// informed amplitudes, or both with a union bound).
+CGAL_WM_NP_FUNCTION(statistic)
 /// @}
 
 #undef CGAL_WM_NP_FUNCTION

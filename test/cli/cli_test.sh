@@ -119,7 +119,7 @@ check "the informed detector does not detect the unmarked original" test "$s" -e
 s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key k1 --record "$work/marked.off.wmrec" --statistic median)
 check "an unknown statistic is a usage error" test "$s" -eq 2
 # a non-manifold suspect (vertex clustering leaves a soup) is read, repaired and decided
-s=$(status_of "$tool" attack cluster "$work/marked.off" "$work/clustered.off" --cell 0.005)
+s=$(status_of "$tool" attack cluster "$work/marked.off" "$work/clustered.off" --cell 0.01)
 check "attack cluster exits 0" test "$s" -eq 0
 s=$(status_of "$tool" detect "$work/original.off" "$work/clustered.off" --key k1 --record "$work/marked.off.wmrec" --json)
 check "a clustered (soup) suspect is decided, not refused" test "$s" -le 1

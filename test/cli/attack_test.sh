@@ -5,15 +5,8 @@
 set -u
 tool="$1"
 model="$2"
-work="$(mktemp -d)"
-trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-check() { # description, command...
-  local what="$1"; shift
-  if "$@"; then passes=$((passes + 1)); else failures=$((failures + 1)); echo "FAILED: $what" >&2; fi
-}
-status_of() { "$@" >"$work/out" 2>"$work/err"; echo $?; }
+# shellcheck source=test/cli/harness.sh
+source "$(dirname "${BASH_SOURCE[0]}")/harness.sh"
 cp "$model" "$work/in.off"
 
 s=$(status_of "$tool" attack --list)

@@ -64,14 +64,6 @@ std::vector<Eigen::Vector3d> to_eigen(const std::vector<Point>& points)
   return out;
 }
 
-// The vertex point map of named parameters `np` for `tm` (default: the internal one).
-template <typename TriangleMesh, typename NamedParameters>
-auto point_map_of(const TriangleMesh& tm, const NamedParameters& np)
-{
-  return CGAL::parameters::choose_parameter(CGAL::parameters::get_parameter(np, CGAL::internal_np::vertex_point),
-                                            get_const_property_map(CGAL::vertex_point, tm));
-}
-
 template <typename TriangleMesh, typename VertexPointMap>
 auto point_vector(const TriangleMesh& tm, const VertexPointMap& vpm)
 {

@@ -8,6 +8,7 @@
 
 #include <cgal_wm/exceptions.h>
 
+#include <CGAL/Named_function_parameters.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/Euler_operations.h>
 #include <CGAL/boost/graph/helpers.h>
@@ -38,6 +39,15 @@ auto make_vertex_indices(const FaceGraph& tm)
   Index i = 0;
   for (auto v : vertices(tm)) put(vim, v, i++);
   return vim;
+}
+
+// The vertex point map of named parameters `np` for `tm` (default: the internal one),
+// read-only.
+template <typename TriangleMesh, typename NamedParameters>
+auto point_map_of(const TriangleMesh& tm, const NamedParameters& np)
+{
+  return CGAL::parameters::choose_parameter(CGAL::parameters::get_parameter(np, CGAL::internal_np::vertex_point),
+                                            get_const_property_map(CGAL::vertex_point, tm));
 }
 
 template <typename FaceGraph, typename VertexPointMap, typename Point>

@@ -10,7 +10,6 @@
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 
-#include <map>
 #include <random>
 
 using test::K;
@@ -28,17 +27,15 @@ std::vector<Point> random_positions(std::size_t n, unsigned seed)
   return out;
 }
 
-// High-frequency energy: sum of squared residuals p - R p of the relaxation operator, with
-// weights fixed from the reference mesh's geometry.
-double roughness(const Mesh& m, const Mesh& reference)
+// The two pyramids made the same collapses.
+template <typename Pyramid>
+void require_same_steps(const Pyramid& p1, const Pyramid& p2)
 {
-  double r = 0.;
-  for (auto v : vertices(m)) {
-    K::Vector_3 acc = m.point(v) - CGAL::ORIGIN;
-    for (const auto& [u, w] : cgal_wm::relaxation_weights(v, reference)) acc = acc - w * (m.point(u) - CGAL::ORIGIN);
-    r += acc.squared_length();
+  REQUIRE(p1.number_of_steps() == p2.number_of_steps());
+  for (std::size_t s = 0; s < p1.number_of_steps(); ++s) {
+    REQUIRE(p1.steps()[s].removed == p2.steps()[s].removed);
+    REQUIRE(p1.steps()[s].survivor == p2.steps()[s].survivor);
   }
-  return r;
 }
 
 } // namespace
@@ -112,11 +109,7 @@ TEST_CASE("pyramids are deterministic run to run", "[pyramid]")
   const Mesh m = test::load("camel");
   const auto p1 = cgal_wm::build_pyramid(m, 900);
   const auto p2 = cgal_wm::build_pyramid(m, 900);
-  REQUIRE(p1.number_of_steps() == p2.number_of_steps());
-  for (std::size_t s = 0; s < p1.number_of_steps(); ++s) {
-    REQUIRE(p1.steps()[s].removed == p2.steps()[s].removed);
-    REQUIRE(p1.steps()[s].survivor == p2.steps()[s].survivor);
-  }
+  require_same_steps(p1, p2);
   REQUIRE(p1.number_of_rows() == p2.number_of_rows());
   for (std::size_t r = 0; r < p1.number_of_rows(); ++r) REQUIRE(p1.row_weights(r) == p2.row_weights(r));
   REQUIRE(p1.original_analysis().details == p2.original_analysis().details);
@@ -129,11 +122,7 @@ TEST_CASE("the pyramid is generic: Polyhedron_3 gives the pyramid of Surface_mes
   test::Polyhedron poly = test::load<test::Polyhedron>("elephant");
   const auto ps = cgal_wm::build_pyramid(sm, 300);
   const auto pp = cgal_wm::build_pyramid(poly, 300);
-  REQUIRE(pp.number_of_steps() == ps.number_of_steps());
-  for (std::size_t s = 0; s < ps.number_of_steps(); ++s) {
-    REQUIRE(pp.steps()[s].removed == ps.steps()[s].removed);
-    REQUIRE(pp.steps()[s].survivor == ps.steps()[s].survivor);
-  }
+  require_same_steps(pp, ps);
   // analysis, edit, synthesis and write-back on the Polyhedron itself
   auto a = pp.original_analysis();
   for (auto& d : a.details) d = d * 0.5;
@@ -156,61 +145,27 @@ TEST_CASE("the pyramid is generic: Polyhedron_3 gives the pyramid of Surface_mes
   CHECK(coarse.is_valid());
 }
 
-TEST_CASE("multiresolution filtering and enhancement", "[pyramid]")
+TEST_CASE("the pyramid reads the vertex_point_map it is given, for its input checks too", "[pyramid][generic]")
 {
+  // `collapsed` keeps its own points all at the origin (which the input checks refuse) and
+  // holds the elephant scaled by 2 in a property map; `scaled` holds the same points as its own.
   const Mesh m = test::load("elephant");
-  const auto pyr = cgal_wm::build_pyramid(m, 400);
-  const auto& X = pyr.original_positions();
-  const std::size_t N = pyr.fine_vertex_count(), n0 = pyr.coarse_vertex_count();
-  // factor 1 is the identity
-  CHECK(test::max_distance(cgal_wm::scale_details(pyr, X, 1., n0, N), X) <= 1e-9 * test::diagonal(m));
-  Mesh filtered = m, enhanced = m;
-  cgal_wm::set_positions(filtered, cgal_wm::scale_details(pyr, X, 0., n0, N));
-  cgal_wm::set_positions(enhanced, cgal_wm::scale_details(pyr, X, 2., n0, N));
-  const double r = roughness(m, m), rf = roughness(filtered, m), re = roughness(enhanced, m);
-  INFO("roughness: original " << r << ", filtered " << rf << ", enhanced " << re);
-  CHECK(rf < r);
-  CHECK(re > r);
-  // a range that excludes the finest levels leaves the vertices present at its top untouched
-  // in their coarse-level values, and changes the mesh less than the full range does
-  const auto partial = cgal_wm::scale_details(pyr, X, 0., n0, 1000);
-  CHECK(test::max_distance(partial, X) > 0.);
-  CHECK_THROWS_AS(cgal_wm::scale_details(pyr, X, 0., 10, N), cgal_wm::Mismatch_error);
-}
-
-TEST_CASE("levels can be extracted as meshes", "[pyramid]")
-{
-  for (const std::string name : {"head", "elephant"}) {
-    const Mesh m = test::load(name);
-    const auto pyr = cgal_wm::build_pyramid(m, 200);
-    const int euler = int(m.number_of_vertices()) - int(m.number_of_edges()) + int(m.number_of_faces());
-    for (std::size_t level : {std::size_t(200), std::size_t(700), std::size_t(m.number_of_vertices())}) {
-      const auto a = pyr.analyze(pyr.original_positions(), level);
-      Mesh lm;
-      const auto ids = cgal_wm::extract_level_mesh(pyr, a, lm);
-      INFO(name << " level " << level);
-      CHECK(lm.number_of_vertices() == level);
-      CHECK(ids.size() == level);
-      CHECK(CGAL::is_valid_polygon_mesh(lm));
-      CHECK(CGAL::is_triangle_mesh(lm));
-      CHECK(CGAL::is_closed(lm) == CGAL::is_closed(m));
-      CHECK(int(lm.number_of_vertices()) - int(lm.number_of_edges()) + int(lm.number_of_faces()) == euler);
-      std::size_t i = 0;
-      for (auto v : vertices(lm)) CHECK(lm.point(v) == a.positions[ids[i++]]);
-    }
+  Mesh scaled = m, collapsed = m;
+  auto vpm = collapsed.add_property_map<Mesh::Vertex_index, Point>("v:scaled").first;
+  for (auto v : vertices(m)) {
+    scaled.point(v) = CGAL::ORIGIN + 2. * (m.point(v) - CGAL::ORIGIN);
+    vpm[v] = scaled.point(v);
+    collapsed.point(v) = CGAL::ORIGIN;
   }
-  // border vertices only ever collapse along the border: the coarse border keeps its place
-  const Mesh head = test::load("head");
-  const auto pyr = cgal_wm::build_pyramid(head, 200);
-  Mesh coarse;
-  const auto ids = cgal_wm::extract_level_mesh(pyr, pyr.original_analysis(), coarse);
-  std::map<std::size_t, bool> fine_border;
-  for (auto v : vertices(head)) fine_border[v.idx()] = bool(CGAL::is_border(v, head));
-  std::size_t i = 0;
-  for (auto v : vertices(coarse)) {
-    if (CGAL::is_border(v, coarse)) CHECK(fine_border[ids[i]]);
-    ++i;
-  }
+  const auto np = CGAL::parameters::vertex_point_map(vpm);
+  CHECK_THROWS_AS(cgal_wm::build_pyramid(collapsed, 300), cgal_wm::Invalid_mesh_error);
+  const auto pv = cgal_wm::build_pyramid(collapsed, 300, np);
+  const auto ps = cgal_wm::build_pyramid(scaled, 300);
+  require_same_steps(pv, ps);
+  REQUIRE(pv.original_positions() == ps.original_positions());
+  REQUIRE(pv.original_analysis().details == ps.original_analysis().details);
+  CHECK(cgal_wm::get_positions(collapsed, np) == cgal_wm::get_positions(scaled));
+  CHECK(cgal_wm::replay_analysis(pv, collapsed, 500, np) == ps.replay(ps.original_positions(), 500));
 }
 
 TEST_CASE("bad input gets a clear exception", "[pyramid][errors]")

@@ -178,7 +178,7 @@ public:
                      const NamedParameters& np = CGAL::parameters::default_values())
       : record_(record)
   {
-    internal::check_input_mesh(original);
+    internal::check_input_mesh(original, internal::point_map_of(original, np));
     if (!internal::is_original_of<Kernel>(original, record, np))
       throw Record_error("cgal_wm: this record was not made from this original mesh (vertex count, faces or "
                          "coordinates differ)");

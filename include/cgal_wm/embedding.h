@@ -116,7 +116,7 @@ public:
   {
     if (!(options.strength > 0.) || !(options.threshold >= 0.) || options.target_rms < 0.)
       throw Error("cgal_wm: strength must be positive, threshold and target RMS non-negative");
-    internal::check_input_mesh(original);
+    internal::check_input_mesh(original, internal::point_map_of(original, np));
     const std::size_t n = static_cast<std::size_t>(std::distance(vertices(original).first, vertices(original).second));
     if (n < defaults::min_mesh_vertices)
       throw Invalid_mesh_error("cgal_wm: a mesh of fewer than " + std::to_string(defaults::min_mesh_vertices) +

@@ -101,7 +101,7 @@ auto resample_onto_original(const TriangleMesh& original, const TriangleMesh& su
                             const NamedParametersOriginal& np_original = CGAL::parameters::default_values(),
                             const NamedParametersSuspect& np_suspect = CGAL::parameters::default_values())
 {
-  internal::check_input_mesh(original);
+  internal::check_input_mesh(original, internal::point_map_of(original, np_original));
   if (faces(suspect).first == faces(suspect).second) throw Invalid_mesh_error("cgal_wm: the suspect has no faces");
   const internal::Resampling_settings o = internal::resampling_settings(np_original);
   const auto [vpm_original, vpm_suspect] =

@@ -6,13 +6,15 @@
 // half-edge collapse ordering of the pyramid (docs/algorithm.md §3): a placement that keeps
 // one endpoint, a triangle-quality filter and a stop predicate on the vertex count.
 
-#include <cgal_wm/relaxation.h>
+#include <cgal_wm/defaults.h>
+#include <cgal_wm/internal/array3.h>
 
 #include <CGAL/boost/graph/helpers.h>
 
 #include <boost/optional.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 
@@ -49,9 +51,16 @@ struct Half_edge_placement {
 // `max_normal_change`) or create a needle or cap: a new triangle whose smallest angle is below
 // both `min_angle` and the smallest angle of the triangles around the edge before the collapse
 // (so a mesh that starts with bad triangles can still be simplified).
+// Both angles are in degrees; the defaults are those of build_pyramid().
 struct Quality_filter {
-  double cos_min_angle = 0.98480775301220802; // cos(10 degrees)
-  double cos_max_normal_change = 0.5;
+  double cos_min_angle;
+  double cos_max_normal_change;
+
+  explicit Quality_filter(double min_angle = defaults::min_triangle_angle,
+                          double max_normal_change = defaults::max_normal_change)
+      : cos_min_angle(std::cos(min_angle * M_PI / 180.)), cos_max_normal_change(std::cos(max_normal_change * M_PI / 180.))
+  {
+  }
 
   // Cosine of the smallest angle of triangle abc (the largest corner cosine); 1 when degenerate.
   static double smallest_angle_cosine(const std::array<double, 3>& a, const std::array<double, 3>& b,

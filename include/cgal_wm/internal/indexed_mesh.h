@@ -139,10 +139,10 @@ void check_input_geometry(const FaceGraph& tm, const VertexPointMap& vpm)
 }
 
 // Checks what every algorithm of the library needs of an input mesh (connectivity, then
-// check_input_geometry() with the mesh's internal point map) and throws Invalid_mesh_error
-// naming the first problem found.
-template <typename FaceGraph>
-void check_input_mesh(const FaceGraph& tm)
+// check_input_geometry() with the points of `vpm`) and throws Invalid_mesh_error naming the
+// first problem found.
+template <typename FaceGraph, typename VertexPointMap>
+void check_input_mesh(const FaceGraph& tm, const VertexPointMap& vpm)
 {
   const auto nv = std::distance(vertices(tm).first, vertices(tm).second);
   if (nv == 0 || faces(tm).first == faces(tm).second)
@@ -172,7 +172,14 @@ void check_input_mesh(const FaceGraph& tm)
     throw Invalid_mesh_error("cgal_wm: the mesh has " + std::to_string(non_manifold) +
                              " non-manifold vertices; repair it first (e.g. "
                              "CGAL::Polygon_mesh_processing::duplicate_non_manifold_vertices)");
-  check_input_geometry(tm, get(CGAL::vertex_point, tm));
+  check_input_geometry(tm, vpm);
+}
+
+// The same with the mesh's internal point map.
+template <typename FaceGraph>
+void check_input_mesh(const FaceGraph& tm)
+{
+  check_input_mesh(tm, get(CGAL::vertex_point, tm));
 }
 
 // Builds a Surface_mesh whose vertex i is vertex i of the indexed input. Throws when the faces

@@ -29,6 +29,7 @@ set(CGAL_WM_TEST_SOURCES
   test_suspect_io.cpp
   test_io.cpp
   test_record.cpp
+  test_watermark_record.cpp
 )
 
 add_executable(cgal_wm_tests ${CGAL_WM_TEST_SOURCES})

@@ -11,7 +11,6 @@
 #include <cgal_wm/attacks.h>
 #include <cgal_wm/metrics.h>
 #include <cgal_wm/similarity.h>
-#include <cgal_wm/metrics.h>
 
 #include <cmath>
 #include <cstdint>
@@ -32,8 +31,10 @@ struct Attack_parameter {
   std::string description;
   /// Default value (for a choice: the index of the default name).
   double default_value = 0.;
-  /// Closed range of accepted values.
-  double min = 0., max = 0.;
+  /// Closed range of accepted values: the smallest ...
+  double min = 0.;
+  /// ... and the largest.
+  double max = 0.;
   /// The value must be an integer (always true for a choice).
   bool integer = false;
   /// The names of a choice's values, in index order; empty for a number.
@@ -48,6 +49,7 @@ using Attack_arguments = std::map<std::string, double>;
 /// What an attack produced: a face graph, or (when `is_soup`) a triangle soup.
 template <typename TriangleMesh>
 struct Attack_outcome {
+  /// The point type of the mesh.
   using Point = typename boost::property_traits<
       typename boost::property_map<TriangleMesh, CGAL::vertex_point_t>::const_type>::value_type;
   /// The attacked mesh (empty when `is_soup`).
@@ -103,6 +105,29 @@ inline Attack_parameter choice_parameter(const std::string& name, const std::str
   return Attack_parameter{name, what, double(def), 0., double(choices.size() - 1), true, std::move(choices)};
 }
 
+// A seeded attack of the one number `p`: `apply(mesh, value, seed)`.
+template <typename TM, typename Apply>
+Attack<TM> seeded_attack(const std::string& name, const std::string& description, const Attack_parameter& p,
+                         Apply apply)
+{
+  const std::string key = p.name;
+  return {name, description, {p}, true,
+          [key, apply](TM& m, const Attack_arguments& a, std::uint64_t s, Attack_outcome<TM>&) { apply(m, a.at(key), s); }};
+}
+
+// A deterministic filter of the number `p` and a detail factor (0 filters, 2 enhances):
+// `apply(mesh, value, factor)`.
+template <typename TM, typename Apply>
+Attack<TM> detail_factor_attack(const std::string& name, const std::string& description, const Attack_parameter& p,
+                                Apply apply)
+{
+  const std::string key = p.name;
+  return {name, description, {p, real_parameter("factor", "detail factor", 0., 0., 10.)}, false,
+          [key, apply](TM& m, const Attack_arguments& a, std::uint64_t, Attack_outcome<TM>&) {
+            apply(m, a.at(key), a.at("factor"));
+          }};
+}
+
 // The rows of the paper's Table 1 that are not also pipeline operations.
 template <typename TM>
 void register_paper_attacks(std::vector<Attack<TM>>& r)
@@ -111,10 +136,9 @@ void register_paper_attacks(std::vector<Attack<TM>>& r)
   using O = Attack_outcome<TM>;
   r.push_back({"reorder", "vertices stored in a random order (paper: vertex reorder)", {}, true,
                [](TM& m, const A&, std::uint64_t s, O&) { m = reorder_vertices(m, s); }});
-  r.push_back({"noise",
-               "uniform noise per coordinate, fraction of the largest bounding-box side (paper: 0.0045)",
-               {real_parameter("amplitude", "noise amplitude / largest side", 0.0045, 0., 1.)}, true,
-               [](TM& m, const A& a, std::uint64_t s, O&) { add_uniform_noise(m, a.at("amplitude"), s); }});
+  r.push_back(seeded_attack<TM>("noise", "uniform noise per coordinate, fraction of the largest bounding-box side (paper: 0.0045)",
+                                 real_parameter("amplitude", "noise amplitude / largest side", 0.0045, 0., 1.),
+                                 [](TM& m, double v, std::uint64_t s) { add_uniform_noise(m, v, s); }));
   r.push_back({"second-mark",
                "a second owner's mark by another key (paper: 250 bits, alpha 0.08, same level = type B; "
                "350 bits, alpha 0.04, level 0.0625 = type A)",
@@ -125,22 +149,16 @@ void register_paper_attacks(std::vector<Attack<TM>>& r)
                  add_second_watermark(m, "second-owner-" + std::to_string(s), std::size_t(a.at("bits")),
                                       a.at("strength"), a.at("level"));
                }});
-  r.push_back({"relax",
-               "Guskov relaxation sweeps, then details scaled (paper: 15 steps, factor 0 = single-resolution "
+  r.push_back(detail_factor_attack<TM>(
+      "relax", "Guskov relaxation sweeps, then details scaled (paper: 15 steps, factor 0 = single-resolution "
                "filtering, 2 = enhancement)",
-               {integer_parameter("steps", "relaxation sweeps", 15, 1, 1000),
-                real_parameter("factor", "detail factor", 0., 0., 10.)},
-               false, [](TM& m, const A& a, std::uint64_t, O&) {
-                 relaxation_filter(m, unsigned(a.at("steps")), a.at("factor"));
-               }});
-  r.push_back({"multires",
-               "details of the attacker's own pyramid scaled (paper: levels 0.1875 N < n <= N, factor 0 = "
-               "filtering, 2 = enhancement)",
-               {real_parameter("coarse", "coarsest level / vertex count", 0.1875, 0.01, 0.99),
-                real_parameter("factor", "detail factor", 0., 0., 10.)},
-               false, [](TM& m, const A& a, std::uint64_t, O&) {
-                 multiresolution_filter(m, a.at("coarse"), a.at("factor"));
-               }});
+      integer_parameter("steps", "relaxation sweeps", 15, 1, 1000),
+      [](TM& m, double steps, double factor) { relaxation_filter(m, unsigned(steps), factor); }));
+  r.push_back(detail_factor_attack<TM>(
+      "multires", "details of the attacker's own pyramid scaled (paper: levels 0.1875 N < n <= N, factor 0 = "
+                  "filtering, 2 = enhancement)",
+      real_parameter("coarse", "coarsest level / vertex count", 0.1875, 0.01, 0.99),
+      [](TM& m, double coarse, double factor) { multiresolution_filter(m, coarse, factor); }));
   r.push_back({"similarity", "random rotation, uniform scale and translation (paper: similarity transform)",
                {real_parameter("translation", "translation range / diagonal", 10., 0., 1e6),
                 real_parameter("min-scale", "smallest scale", 0.1, 1e-6, 1e6),
@@ -171,11 +189,10 @@ void register_benchmark_attacks(std::vector<Attack<TM>>& r)
 {
   using A = Attack_arguments;
   using O = Attack_outcome<TM>;
-  r.push_back({"centroid-noise",
-               "uniform noise per coordinate, fraction of the mean vertex-centroid distance (benchmark: 0.0005 "
-               "to 0.005)",
-               {real_parameter("amplitude", "noise amplitude / mean centroid distance", 0.005, 0., 1.)}, true,
-               [](TM& m, const A& a, std::uint64_t s, O&) { add_centroid_noise(m, a.at("amplitude"), s); }});
+  r.push_back(seeded_attack<TM>("centroid-noise", "uniform noise per coordinate, fraction of the mean vertex-centroid "
+                                                   "distance (benchmark: 0.0005 to 0.005)",
+                                 real_parameter("amplitude", "noise amplitude / mean centroid distance", 0.005, 0., 1.),
+                                 [](TM& m, double v, std::uint64_t s) { add_centroid_noise(m, v, s); }));
   r.push_back({"laplacian",
                "uniform Laplacian smoothing v += lambda (mean of neighbours - v) (benchmark: lambda 0.03, 5 to 50 "
                "iterations; pipelines: 0.5 x 15)",
@@ -233,12 +250,12 @@ void register_pipeline_attacks(std::vector<Attack<TM>>& r)
                false, [](TM& m, const A& a, std::uint64_t, O&) {
                  crop(m, Crop_side(int(a.at("side"))), a.at("fraction"));
                }});
-  r.push_back({"crop-ball", "removes a ball around a random vertex holding a fraction of the vertices",
-               {real_parameter("fraction", "fraction of the vertices inside the ball", 0.25, 0., 0.99)}, true,
-               [](TM& m, const A& a, std::uint64_t s, O&) { crop_ball(m, a.at("fraction"), s); }});
-  r.push_back({"gaussian-noise", "Gaussian noise per coordinate, sigma as a fraction of the diagonal",
-               {real_parameter("sigma", "standard deviation / diagonal", 0.001, 0., 1.)}, true,
-               [](TM& m, const A& a, std::uint64_t s, O&) { add_gaussian_noise(m, a.at("sigma"), s); }});
+  r.push_back(seeded_attack<TM>("crop-ball", "removes a ball around a random vertex holding a fraction of the vertices",
+                                 real_parameter("fraction", "fraction of the vertices inside the ball", 0.25, 0., 0.99),
+                                 [](TM& m, double v, std::uint64_t s) { crop_ball(m, v, s); }));
+  r.push_back(seeded_attack<TM>("gaussian-noise", "Gaussian noise per coordinate, sigma as a fraction of the diagonal",
+                                 real_parameter("sigma", "standard deviation / diagonal", 0.001, 0., 1.),
+                                 [](TM& m, double v, std::uint64_t s) { add_gaussian_noise(m, v, s); }));
   r.push_back({"convert", "round trip through a file format (stl: binary floats, vertices welded again, a soup)",
                {choice_parameter("format", "format", 0, {"obj", "ply", "stl"}),
                 integer_parameter("digits", "significant digits (obj, ply)", 6, 1, 17)},

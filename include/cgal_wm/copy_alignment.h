@@ -27,8 +27,9 @@
 namespace cgal_wm {
 
 /// \ingroup cgal_wm_watermark
-/// What copy detection may do to bring a suspect into the original's frame and connectivity
-/// (a plain struct; detect_watermark() builds it from named parameters).
+/// What copy detection may do to bring a suspect into the original's frame and connectivity,
+/// and the parameters of the stages it runs. A plain struct: `Watermark_detector::detect_copy()`
+/// and `align_copy()` take it, detect_watermark() fills it from its named parameters.
 struct Copy_detection_options {
   /// Register the suspect onto the original (similarity) unless it is already in the
   /// original's frame: same connectivity and an RMS vertex distance to the original below
@@ -40,10 +41,15 @@ struct Copy_detection_options {
   bool resampling = true;
   /// Fraction of the vertex pairs left out of the similarity fit of a suspect with the
   /// original's connectivity (see `fit_similarity_trimmed()`). Default
-  /// `registration_defaults.final_trim`. Registration and resampling of other suspects run with
-  /// their own defaults (call register_suspect() and resample_onto_original() directly to
-  /// change them).
+  /// `registration_defaults.final_trim`.
   double correspondence_trim = registration_defaults.final_trim;
+  /// The named parameters register_suspect() runs with on a suspect of another connectivity,
+  /// field by field (`registration_parameters.trim`, ...; `iterations` is
+  /// `number_of_iterations`). Default `registration_defaults`.
+  internal::Registration_settings registration_parameters = registration_defaults;
+  /// The named parameters resample_onto_original() runs with, field by field. Default
+  /// `resampling_defaults`.
+  internal::Resampling_settings resampling_parameters = resampling_defaults;
 };
 
 /// \ingroup cgal_wm_watermark
@@ -56,11 +62,24 @@ struct Copy_alignment {
   Similarity transform;           ///< suspect -> original frame (identity if not registered)
   double registration_residual = 0.; ///< RMS residual / diagonal of the registration
   bool resampled = false;         ///< resampled onto the original's connectivity
-  std::size_t matched = 0, projected = 0, missing_count = 0; ///< resampling counts (vertices)
-  double registration_seconds = 0., resampling_seconds = 0.; ///< time per stage
+  std::size_t matched = 0;        ///< vertices taken from the suspect when resampled
+  std::size_t projected = 0;      ///< vertices projected onto the suspect when resampled
+  std::size_t missing_count = 0;  ///< vertices the suspect lacks
+  double registration_seconds = 0.; ///< time of the registration stage
+  double resampling_seconds = 0.;   ///< time of the resampling stage
 };
 
 namespace internal {
+
+// The named parameter that carries all the settings `s` of a stage at once.
+inline auto with_all_settings(const Registration_settings& s)
+{
+  return CGAL::Named_function_parameters<Registration_settings, internal_np::all_registration_settings_t>(s);
+}
+inline auto with_all_settings(const Resampling_settings& s)
+{
+  return CGAL::Named_function_parameters<Resampling_settings, internal_np::all_resampling_settings_t>(s);
+}
 
 template <typename Point, typename Range>
 std::vector<Point> to_points(const Range& points)
@@ -93,7 +112,7 @@ void register_copy(const Mesh_pyramid<Kernel>& pyramid, const TriangleMesh& orig
     a.transform = fit.transform;
     a.registration_residual = fit.rms / diagonal;
   } else {
-    const auto reg = register_suspect(original, work);
+    const auto reg = register_suspect(original, work, with_all_settings(o.registration_parameters));
     a.transform = reg.transform;
     a.registration_residual = reg.residual;
   }
@@ -106,8 +125,13 @@ void register_copy(const Mesh_pyramid<Kernel>& pyramid, const TriangleMesh& orig
 /// \ingroup cgal_wm_watermark
 /// Brings `suspect` into the frame and connectivity of `original` (the mesh `pyramid` was
 /// built from): registration unless it is already in the frame, and resampling when its
-/// connectivity (vertex count, order or faces) differs from the original's.
+/// connectivity (vertex count, order or faces) differs from the original's. Both meshes are
+/// read through their internal point maps; the stages run with the parameters of `o`.
+/// \param pyramid the pyramid of `original`
+/// \param original the original mesh
+/// \param suspect the copy
 /// \param diagonal the original's bounding-box diagonal (the record's)
+/// \param o what may run, and the parameters of the stages
 /// \throws Mismatch_error if the connectivity differs and `o.resampling` is false.
 template <typename Kernel, typename TriangleMesh>
 Copy_alignment<typename Kernel::Point_3> align_copy(const Mesh_pyramid<Kernel>& pyramid, const TriangleMesh& original,
@@ -133,7 +157,7 @@ Copy_alignment<typename Kernel::Point_3> align_copy(const Mesh_pyramid<Kernel>& 
   if (same) {
     a.positions = internal::to_points<typename Kernel::Point_3>(get_positions(work));
   } else {
-    const auto rs = resample_onto_original(original, work);
+    const auto rs = resample_onto_original(original, work, internal::with_all_settings(o.resampling_parameters));
     a.positions = internal::to_points<typename Kernel::Point_3>(rs.positions);
     a.missing = rs.missing;
     a.matched = rs.matched;

@@ -353,6 +353,7 @@ private:
 /// | `cgal_wm::parameters::max_false_positive_rate` (`double`) | detected when the p-value is at most this | `defaults::max_false_positive_rate` (1e-6) |
 /// | `cgal_wm::parameters::registration` (`bool`) | register a suspect that is not in the original's frame | `true` |
 /// | `cgal_wm::parameters::resampling` (`bool`) | resample a suspect whose connectivity differs | `true` |
+/// | the parameters of register_suspect() and resample_onto_original() (`trim`, `match_fraction`, ...) | passed to those stages (Copy_detection_options) | `registration_defaults`, `resampling_defaults` |
 /// | `cgal_wm::parameters::extractor` (`cgal_wm::Extractor`) | the extractor | the record's |
 /// | `cgal_wm::parameters::statistic` (`cgal_wm::Detection_statistic`) | the statistic decided on | `Detection_statistic::sign` |
 ///
@@ -373,6 +374,8 @@ Detection_result detect_watermark(const TriangleMesh& original, const TriangleMe
   Copy_detection_options o;
   o.registration = choose_parameter(get_parameter(np, internal_np::registration), o.registration);
   o.resampling = choose_parameter(get_parameter(np, internal_np::resampling), o.resampling);
+  o.registration_parameters = internal::registration_settings(np);
+  o.resampling_parameters = internal::resampling_settings(np);
   const double pfa =
       choose_parameter(get_parameter(np, internal_np::max_false_positive_rate), defaults::max_false_positive_rate);
   return detector.detect_copy(suspect, key, pfa, o);

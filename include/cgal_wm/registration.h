@@ -53,8 +53,8 @@ namespace internal {
 template <typename NamedParameters>
 Registration_settings registration_settings(const NamedParameters& np)
 {
-  const Registration_settings& d = registration_defaults;
   namespace t = internal_np;
+  const Registration_settings d = parameter_or(np, t::all_registration_settings, registration_defaults);
   return {parameter_or(np, t::trim, d.trim), parameter_or(np, t::final_trim, d.final_trim),
           parameter_or(np, t::tolerance, d.tolerance), parameter_or(np, t::trial_iterations, d.trial_iterations),
           parameter_or(np, CGAL::internal_np::number_of_iterations, d.iterations),

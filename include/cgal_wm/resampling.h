@@ -36,8 +36,8 @@ namespace internal {
 template <typename NamedParameters>
 Resampling_settings resampling_settings(const NamedParameters& np)
 {
-  const Resampling_settings& d = resampling_defaults;
   namespace t = internal_np;
+  const Resampling_settings d = parameter_or(np, t::all_resampling_settings, resampling_defaults);
   return {parameter_or(np, t::match_fraction, d.match_fraction),
           parameter_or(np, t::neighborhood_match_fraction, d.neighborhood_match_fraction),
           parameter_or(np, t::missing_edges, d.missing_edges), parameter_or(np, t::deformation_weight, d.deformation_weight),

@@ -49,6 +49,13 @@ CGAL_WM_GEOMETRY_NP(samples_per_face)
 #undef CGAL_WM_GEOMETRY_NP
 
 namespace cgal_wm {
+namespace internal_np {
+// Internal: every setting of registration or resampling at once, as the settings struct
+// (internal::Registration_settings, internal::Resampling_settings); the parameters by name
+// override it. align_copy() forwards Copy_detection_options this way.
+enum all_registration_settings_t { all_registration_settings };
+enum all_resampling_settings_t { all_resampling_settings };
+} // namespace internal_np
 namespace internal {
 
 // The value of named parameter `tag` in `np`, or `default_value` (converted to its type).

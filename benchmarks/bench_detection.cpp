@@ -36,39 +36,14 @@ const char* const usage_line = "usage: bench_detection MESH [--loop K] [--repeat
 
 int main(int argc, char** argv)
 {
-  std::vector<std::string> positional;
   std::size_t loop = 0, repeat = 3;
   double keep = 0.5;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << usage_line << "  --loop K    Loop-subdivide the mesh K times first (default 0, at most 6)\n"
-                << "  --repeat R  detections timed, medians reported (default 3)\n"
-                << "  --keep F    fraction of the vertices the simplification keeps (default 0.5)\n";
-      return 0;
-    }
-    if ((a == "--loop" || a == "--repeat") && i + 1 < argc) {
-      const std::string v = argv[++i];
-      std::size_t& target = a == "--loop" ? loop : repeat;
-      if (v == "0" && a == "--loop") target = 0;
-      else if (!bench::parse_positive(v, target) || (a == "--loop" && target > 6)) {
-        std::cerr << "bench_detection: " << a << " needs " << (a == "--loop" ? "an integer from 0 to 6" : "a positive integer")
-                  << ", got '" << v << "'\n";
-        return 2;
-      }
-    } else if (a == "--keep" && i + 1 < argc) {
-      const std::string v = argv[++i];
-      char* end = nullptr;
-      keep = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !(keep > 0. && keep <= 1.)) {
-        std::cerr << "bench_detection: --keep needs a fraction in (0, 1], got '" << v << "'\n";
-        return 2;
-      }
-    } else if (!bench::take_positional("bench_detection", a, usage_line, positional)) return 2;
-  }
-  if (!bench::exactly_one(positional, usage_line)) return 2;
-
-  try {
+  bench::Command_line cl("bench_detection", usage_line);
+  cl.integer("--loop", loop, 0, 6, "  --loop K    Loop-subdivide the mesh K times first (default 0, at most 6)\n")
+      .integer("--repeat", repeat, 1, 999999999, "  --repeat R  detections timed, medians reported (default 3)\n")
+      .real("--keep", keep, 0., 1., "a fraction in (0, 1]",
+            "  --keep F    fraction of the vertices the simplification keeps (default 0.5)\n");
+  return cl.run(argc, argv, [&](const std::vector<std::string>& positional) {
     Mesh original;
     cgal_wm::read_triangle_mesh(positional[0], original);
     if (loop) CGAL::Subdivision_method_3::Loop_subdivision(original, CGAL::parameters::number_of_iterations(int(loop)));
@@ -128,9 +103,5 @@ int main(int argc, char** argv)
     out["missing"] = last.missing;
     out["registration_residual"] = last.registration_residual;
     std::cout << out.dump() << std::endl;
-  } catch (const cgal_wm::Error& e) {
-    std::cerr << "bench_detection: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+  });
 }

@@ -40,32 +40,61 @@ struct Attack {
   std::function<Mesh(const Mesh&, std::uint64_t)> apply;
 };
 
+// The attacks, each a function of the copy and a seed.
+std::vector<Attack> attacks_of(std::size_t trials)
+{
+  return {
+      {"noise_0.45%", trials,
+       [](const Mesh& m, std::uint64_t seed) {
+         Mesh s = m;
+         cgal_wm::add_uniform_noise(s, 0.0045, seed);
+         return s;
+       }},
+      {"relaxation_15", 1,
+       [](const Mesh& m, std::uint64_t) {
+         Mesh s = m;
+         cgal_wm::relax_mesh(s, CGAL::parameters::number_of_iterations(15));
+         return s;
+       }},
+      {"laplacian_0.5x15", 1,
+       [](const Mesh& m, std::uint64_t) {
+         Mesh s = m;
+         cgal_wm::laplacian_smooth(s, 0.5, 15);
+         return s;
+       }},
+      {"laplacian_0.1x10", 1,
+       [](const Mesh& m, std::uint64_t) {
+         Mesh s = m;
+         cgal_wm::laplacian_smooth(s, 0.1, 10);
+         return s;
+       }},
+      {"simplify_1/8_half_edge", 1,
+       [](const Mesh& m, std::uint64_t) {
+         Mesh s = m;
+         cgal_wm::simplify(s, 0.125);
+         s.collect_garbage();
+         return s;
+       }},
+      {"simplify_1/2_lindstrom_turk", 1,
+       [](const Mesh& m, std::uint64_t) {
+         Mesh s = m;
+         cgal_wm::simplify(s, 0.5, cgal_wm::Simplification_placement::lindstrom_turk);
+         s.collect_garbage();
+         return s;
+       }},
+  };
+}
+
 } // namespace
 
 int main(int argc, char** argv)
 {
-  std::vector<std::string> positional;
   std::size_t trials = 5;
   std::string key = "bench-extractors";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << usage_line << "  --trials T  noise trials, seeds 1..T (default 5)\n"
-                << "  --key K     embedding key (default bench-extractors)\n";
-      return 0;
-    }
-    if (a == "--trials" && i + 1 < argc) {
-      if (!bench::parse_positive(argv[++i], trials)) {
-        std::cerr << "bench_extractors: --trials needs a positive integer\n";
-        return 2;
-      }
-    } else if (a == "--key" && i + 1 < argc && argv[i + 1][0] != '\0') {
-      key = argv[++i];
-    } else if (!bench::take_positional("bench_extractors", a, usage_line, positional)) return 2;
-  }
-  if (!bench::exactly_one(positional, usage_line)) return 2;
-
-  try {
+  bench::Command_line cl("bench_extractors", usage_line);
+  cl.integer("--trials", trials, 1, 999999999, "  --trials T  noise trials, seeds 1..T (default 5)\n")
+      .text("--key", key, "  --key K     embedding key (default bench-extractors)\n");
+  return cl.run(argc, argv, [&](const std::vector<std::string>& positional) {
     const auto t0 = std::chrono::steady_clock::now();
     Mesh original;
     cgal_wm::read_triangle_mesh(positional[0], original);
@@ -75,46 +104,7 @@ int main(int argc, char** argv)
     cgal_wm::set_positions(copy, marked.positions);
     cgal_wm::Watermark_detector<K> detector(embedder, marked.record);
 
-    const std::vector<Attack> attacks = {
-        {"noise_0.45%", trials,
-         [](const Mesh& m, std::uint64_t seed) {
-           Mesh s = m;
-           cgal_wm::add_uniform_noise(s, 0.0045, seed);
-           return s;
-         }},
-        {"relaxation_15", 1,
-         [](const Mesh& m, std::uint64_t) {
-           Mesh s = m;
-           cgal_wm::relax_mesh(s, CGAL::parameters::number_of_iterations(15));
-           return s;
-         }},
-        {"laplacian_0.5x15", 1,
-         [](const Mesh& m, std::uint64_t) {
-           Mesh s = m;
-           cgal_wm::laplacian_smooth(s, 0.5, 15);
-           return s;
-         }},
-        {"laplacian_0.1x10", 1,
-         [](const Mesh& m, std::uint64_t) {
-           Mesh s = m;
-           cgal_wm::laplacian_smooth(s, 0.1, 10);
-           return s;
-         }},
-        {"simplify_1/8_half_edge", 1,
-         [](const Mesh& m, std::uint64_t) {
-           Mesh s = m;
-           cgal_wm::simplify(s, 0.125);
-           s.collect_garbage();
-           return s;
-         }},
-        {"simplify_1/2_lindstrom_turk", 1,
-         [](const Mesh& m, std::uint64_t) {
-           Mesh s = m;
-           cgal_wm::simplify(s, 0.5, cgal_wm::Simplification_placement::lindstrom_turk);
-           s.collect_garbage();
-           return s;
-         }},
-    };
+    const std::vector<Attack> attacks = attacks_of(trials);
 
     nlohmann::json out;
     out["mesh"] = positional[0];
@@ -142,9 +132,5 @@ int main(int argc, char** argv)
     }
     out["seconds"] = bench::seconds_since(t0);
     std::cout << out.dump() << std::endl;
-  } catch (const cgal_wm::Error& e) {
-    std::cerr << "bench_extractors: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+  });
 }

@@ -140,36 +140,14 @@ std::vector<Attack> attacks(const Mesh& original, const cgal_wm::Informed_refere
 
 int main(int argc, char** argv)
 {
-  std::vector<std::string> positional;
   std::size_t keys = 2;
   double rms = 1e-4;
   std::string text = "ACME";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << usage_line << "  --keys K       keys 'key 0' .. 'key K-1' (default 2)\n"
-                << "  --rms R        vertex RMS budget / diagonal (default 1e-4)\n"
-                << "  --message TEXT message carried when it fits (default ACME)\n";
-      return 0;
-    }
-    if (a == "--keys" && i + 1 < argc) {
-      if (!bench::parse_positive(argv[++i], keys)) {
-        std::cerr << "bench_informed: --keys needs a positive integer\n";
-        return 2;
-      }
-    } else if (a == "--rms" && i + 1 < argc) {
-      rms = std::atof(argv[++i]);
-      if (!(rms > 0.)) {
-        std::cerr << "bench_informed: --rms needs a positive number\n";
-        return 2;
-      }
-    } else if (a == "--message" && i + 1 < argc && argv[i + 1][0] != '\0') {
-      text = argv[++i];
-    } else if (!bench::take_positional("bench_informed", a, usage_line, positional)) return 2;
-  }
-  if (!bench::exactly_one(positional, usage_line)) return 2;
-
-  try {
+  bench::Command_line cl("bench_informed", usage_line);
+  cl.integer("--keys", keys, 1, 999999999, "  --keys K       keys 'key 0' .. 'key K-1' (default 2)\n")
+      .real("--rms", rms, 0., 1e300, "a positive number", "  --rms R        vertex RMS budget / diagonal (default 1e-4)\n")
+      .text("--message", text, "  --message TEXT message carried when it fits (default ACME)\n");
+  return cl.run(argc, argv, [&](const std::vector<std::string>& positional) {
     const auto t0 = std::chrono::steady_clock::now();
     Mesh original;
     cgal_wm::read_triangle_mesh(positional[0], original);
@@ -221,9 +199,5 @@ int main(int argc, char** argv)
     }
     out["seconds"] = bench::seconds_since(t0);
     std::cout << out.dump() << std::endl;
-  } catch (const cgal_wm::Error& e) {
-    std::cerr << "bench_informed: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+  });
 }

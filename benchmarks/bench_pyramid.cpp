@@ -69,38 +69,29 @@ double plain_edge_collapse_seconds(const Mesh& input, std::size_t target)
 
 int main(int argc, char** argv)
 {
-  std::vector<std::string> positional;
-  unsigned loop = 0, repeat = 3;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--loop" && i + 1 < argc) loop = unsigned(std::stoul(argv[++i]));
-    else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1u, unsigned(std::stoul(argv[++i])));
-    else if (a == "--help" || a == "-h") {
-      std::cout << "usage: bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R]\n";
-      return 0;
-    } else positional.push_back(a);
-  }
-  if (positional.empty() || positional.size() > 2) {
-    std::cerr << "usage: bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R]\n";
-    return 2;
-  }
+  std::size_t loop = 0, repeat = 3;
+  bench::Command_line cl("bench_pyramid", "usage: bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R]\n");
+  cl.integer("--loop", loop, 0, 6, "  --loop K    Loop-subdivide the mesh K times first (default 0, at most 6)\n")
+      .integer("--repeat", repeat, 1, 999999999, "  --repeat R  runs, medians reported (default 3)\n");
+  if (const int status = cl.parse(argc, argv, 2); status >= 0) return status;
+  const std::vector<std::string>& positional = cl.positional;
   Mesh mesh;
   if (!CGAL::IO::read_polygon_mesh(positional[0], mesh) || mesh.is_empty()) {
     std::cerr << "bench_pyramid: cannot read a triangle mesh from " << positional[0] << "\n";
     return 2;
   }
-  if (loop) CGAL::Subdivision_method_3::Loop_subdivision(mesh, CGAL::parameters::number_of_iterations(loop));
+  if (loop) CGAL::Subdivision_method_3::Loop_subdivision(mesh, CGAL::parameters::number_of_iterations(unsigned(loop)));
   const std::size_t n = mesh.number_of_vertices();
   const std::size_t coarse = positional.size() > 1 ? std::stoul(positional[1]) : std::max<std::size_t>(4, n / 10);
 
-  try {
+  return bench::run("bench_pyramid", [&] {
     std::vector<double> build, collapse, synth;
     double roundtrip = 0., memory = 0.;
     std::size_t reached = 0;
     const auto bb = CGAL::Polygon_mesh_processing::bbox(mesh);
     const double diag = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
                                   CGAL::square(bb.zmax() - bb.zmin()));
-    for (unsigned r = 0; r < repeat; ++r) {
+    for (std::size_t r = 0; r < repeat; ++r) {
       auto t0 = std::chrono::steady_clock::now();
       const auto pyr = cgal_wm::build_pyramid(mesh, coarse);
       build.push_back(seconds_since(t0));
@@ -130,9 +121,5 @@ int main(int argc, char** argv)
     out["roundtrip_error"] = roundtrip;
     out["peak_memory_mb"] = memory;
     std::cout << out.dump() << std::endl;
-  } catch (const cgal_wm::Error& e) {
-    std::cerr << "bench_pyramid: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+  });
 }

@@ -87,35 +87,13 @@ nlohmann::json run_loop(const Mesh& original, const cgal_wm::Embedding_options& 
 
 int main(int argc, char** argv)
 {
-  std::vector<std::string> positional;
   std::size_t bits = cgal_wm::Embedding_options().bits, trials = 5;
   std::string key = "bench-robustness";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << usage_line
-                << "  --bits N    watermark bits to embed (default 250)\n"
-                   "  --trials T  noise trials, seeds 1..T (default 5)\n"
-                   "  --key K     embedding key (default bench-robustness)\n";
-      return 0;
-    }
-    if ((a == "--bits" || a == "--trials") && i + 1 < argc) {
-      const std::string v = argv[++i];
-      if (!bench::parse_positive(v, a == "--bits" ? bits : trials)) {
-        std::cerr << "bench_robustness: " << a << " needs a positive integer, got '" << v << "'\n";
-        return 2;
-      }
-    } else if (a == "--key" && i + 1 < argc) {
-      key = argv[++i];
-      if (key.empty()) {
-        std::cerr << "bench_robustness: --key needs a non-empty key\n";
-        return 2;
-      }
-    } else if (!bench::take_positional("bench_robustness", a, usage_line, positional)) return 2;
-  }
-  if (!bench::exactly_one(positional, usage_line)) return 2;
-
-  try {
+  bench::Command_line cl("bench_robustness", usage_line);
+  cl.integer("--bits", bits, 1, 999999999, "  --bits N    watermark bits to embed (default 250)\n")
+      .integer("--trials", trials, 1, 999999999, "  --trials T  noise trials, seeds 1..T (default 5)\n")
+      .text("--key", key, "  --key K     embedding key (default bench-robustness)\n");
+  return cl.run(argc, argv, [&](const std::vector<std::string>& positional) {
     const auto t0 = std::chrono::steady_clock::now();
     Mesh mesh;
     cgal_wm::read_triangle_mesh(positional[0], mesh);
@@ -146,9 +124,5 @@ int main(int argc, char** argv)
     out["rms_relative_difference"] = open_rms > 0. ? (closed_rms - open_rms) / open_rms : 0.;
     out["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << out.dump() << std::endl;
-  } catch (const cgal_wm::Error& e) {
-    std::cerr << "bench_robustness: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+  });
 }

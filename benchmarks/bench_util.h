@@ -1,12 +1,17 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
-// Timing helpers shared by the benchmark programs.
+// Timing, command-line and error-handling helpers shared by the benchmark programs.
 #ifndef CGAL_WM_BENCH_UTIL_H
 #define CGAL_WM_BENCH_UTIL_H
 
+#include <cgal_wm/exceptions.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <functional>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bench {
@@ -52,6 +57,118 @@ inline bool exactly_one(const std::vector<std::string>& positional, const char* 
   if (positional.size() == 1) return true;
   std::cerr << usage;
   return false;
+}
+
+// The options of a benchmark, each `--name VALUE`, and its positional arguments (the mesh, and
+// for some an optional second one). Every value is checked when it is read; the help text is
+// the usage line followed by each option's line.
+class Command_line {
+public:
+  Command_line(const char* program, const char* usage_line) : program_(program), usage_(usage_line) {}
+
+  // An integer in [lo, hi].
+  Command_line& integer(const char* name, std::size_t& target, std::size_t lo, std::size_t hi, const char* help)
+  {
+    const std::string need = lo == 1 && hi >= 999999999 ? "a positive integer"
+                                                         : "an integer from " + std::to_string(lo) + " to " +
+                                                               std::to_string(hi);
+    return add(name, help, need, [&target, lo, hi](const std::string& v) {
+      std::size_t x = 0;
+      if (v == "0") x = 0;
+      else if (!parse_positive(v, x)) return false;
+      if (x < lo || x > hi) return false;
+      target = x;
+      return true;
+    });
+  }
+  // A number in (lo, hi].
+  Command_line& real(const char* name, double& target, double lo, double hi, const char* need, const char* help)
+  {
+    return add(name, help, need, [&target, lo, hi](const std::string& v) {
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(x > lo && x <= hi)) return false;
+      target = x;
+      return true;
+    });
+  }
+  // A non-empty text.
+  Command_line& text(const char* name, std::string& target, const char* help)
+  {
+    return add(name, help, "a non-empty value", [&target](const std::string& v) {
+      if (v.empty()) return false;
+      target = v;
+      return true;
+    });
+  }
+
+  // Reads argv; -1 to go on, otherwise the exit status: 0 after --help, 2 after an error
+  // (said on stderr), including a count of positional arguments outside [1, max_positional].
+  int parse(int argc, char** argv, std::size_t max_positional = 1)
+  {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--help" || a == "-h") {
+        std::cout << usage_;
+        for (const auto& o : options_) std::cout << o.help;
+        return 0;
+      }
+      const auto it = std::find_if(options_.begin(), options_.end(), [&](const Option& o) { return o.name == a; });
+      if (it != options_.end() && i + 1 < argc) {
+        const std::string v = argv[++i];
+        if (!it->read(v)) {
+          std::cerr << program_ << ": " << a << " needs " << it->need << ", got '" << v << "'\n";
+          return 2;
+        }
+      } else if (!take_positional(program_, a, usage_, positional)) {
+        return 2;
+      }
+    }
+    if (positional.empty() || positional.size() > max_positional) {
+      std::cerr << usage_;
+      return 2;
+    }
+    return -1;
+  }
+
+  // Parses argv and runs `body(positional arguments)` as run() does: the exit status.
+  int run(int argc, char** argv, const std::function<void(const std::vector<std::string>&)>& body,
+          std::size_t max_positional = 1);
+
+  std::vector<std::string> positional;
+
+private:
+  struct Option {
+    std::string name, help, need;
+    std::function<bool(const std::string&)> read;
+  };
+  Command_line& add(const char* name, const char* help, std::string need, std::function<bool(const std::string&)> read)
+  {
+    options_.push_back({name, help, std::move(need), std::move(read)});
+    return *this;
+  }
+  const char* program_;
+  const char* usage_;
+  std::vector<Option> options_;
+};
+
+// Runs the body of a benchmark; a library error is reported on stderr with exit status 2.
+inline int run(const char* program, const std::function<void()>& body)
+{
+  try {
+    body();
+  } catch (const cgal_wm::Error& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
+
+inline int Command_line::run(int argc, char** argv, const std::function<void(const std::vector<std::string>&)>& body,
+                             std::size_t max_positional)
+{
+  const int status = parse(argc, argv, max_positional);
+  return status >= 0 ? status : bench::run(program_, [&] { body(positional); });
 }
 
 } // namespace bench

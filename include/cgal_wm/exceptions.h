@@ -20,6 +20,7 @@ namespace cgal_wm {
 /// Base class of all cgal_wm exceptions.
 class Error : public std::runtime_error {
 public:
+  /// An error with the message `what`.
   explicit Error(const std::string& what) : std::runtime_error(what) {}
 };
 
@@ -29,6 +30,7 @@ public:
 /// The message names the problem and, where there is one, the repair.
 class Invalid_mesh_error : public Error {
 public:
+  /// An error with the message `what`.
   explicit Invalid_mesh_error(const std::string& what) : Error(what) {}
 };
 
@@ -38,6 +40,7 @@ public:
 /// differs from the one a pyramid was built on.
 class Mismatch_error : public Error {
 public:
+  /// An error with the message `what`.
   explicit Mismatch_error(const std::string& what) : Error(what) {}
 };
 
@@ -45,6 +48,7 @@ public:
 /// A file could not be read or written. The message names the file and the reason.
 class Io_error : public Error {
 public:
+  /// An error with the message `what`.
   explicit Io_error(const std::string& what) : Error(what) {}
 };
 

@@ -40,10 +40,14 @@ inline constexpr internal::Surface_distance_settings metrics_defaults{};
 /// \ingroup cgal_wm_metrics
 /// Length of the bounding-box diagonal of `tm`.
 /// \tparam TriangleMesh a model of `VertexListGraph`
+/// \param tm the mesh
 /// \param np optional named parameters:
-/// | name | description | default |
-/// |---|---|---|
-/// | `vertex_point_map` | the mesh's points | `get_const_property_map(CGAL::vertex_point, tm)` |
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map}
+///     \cgalParamDescription{the mesh's points}
+///     \cgalParamDefault{`get_const_property_map(CGAL::vertex_point\, tm)`}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
 double bounding_box_diagonal(const TriangleMesh& tm, const NamedParameters& np = CGAL::parameters::default_values())
 {
@@ -54,7 +58,8 @@ double bounding_box_diagonal(const TriangleMesh& tm, const NamedParameters& np =
 /// Largest side of the axis-aligned bounding box of `tm` (the "largest dimension of the
 /// object" in which the watermark threshold is expressed).
 /// \tparam TriangleMesh a model of `VertexListGraph`
-/// \param np optional named parameters: `vertex_point_map` as for `bounding_box_diagonal()`.
+/// \param tm the mesh
+/// \param np optional named parameters: `vertex_point_map`, as for `bounding_box_diagonal()`
 template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
 double largest_bounding_box_side(const TriangleMesh& tm, const NamedParameters& np = CGAL::parameters::default_values())
 {
@@ -118,16 +123,29 @@ struct Surface_distance {
 /// area-weighted sampler from a fixed seed) and taking each sample's distance to the other
 /// surface through an AABB tree.
 /// \tparam TriangleMesh a model of `FaceListGraph` (both meshes)
+/// \param a, b the two meshes
 /// \param np_a optional named parameters of `a` and of the measure:
-/// | name | description | default |
-/// |---|---|---|
-/// | `vertex_point_map` | the points of `a` | `get_const_property_map(CGAL::vertex_point, a)` |
-/// | `samples_per_face` | random samples per face on average, on each surface | 2 |
-/// | `random_seed` | seed of the sampler | 12345 |
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map}
+///     \cgalParamDescription{the points of `a`}
+///     \cgalParamDefault{`get_const_property_map(CGAL::vertex_point\, a)`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{samples_per_face}
+///     \cgalParamDescription{random samples per face on average\, on each surface}
+///     \cgalParamDefault{2}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{random_seed}
+///     \cgalParamDescription{seed of the sampler}
+///     \cgalParamDefault{12345}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \param np_b optional named parameters of `b`:
-/// | name | description | default |
-/// |---|---|---|
-/// | `vertex_point_map` | the points of `b` (same point type as those of `a`) | `get_const_property_map(CGAL::vertex_point, b)` |
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map}
+///     \cgalParamDescription{the points of `b` (same point type as those of `a`)}
+///     \cgalParamDefault{`get_const_property_map(CGAL::vertex_point\, b)`}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \throws Invalid_mesh_error when either mesh has no faces, a non-finite coordinate, or a
 ///   total area that is zero or overflows (so that the call always returns or throws)
 template <typename TriangleMesh, typename NamedParametersA = CGAL::parameters::Default_named_parameters,

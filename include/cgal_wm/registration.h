@@ -94,22 +94,55 @@ void read_soup(const TriangleMesh& tm, const VertexPointMap& vpm, std::vector<Ei
 /// \param original the reference mesh
 /// \param suspect the mesh to bring into the original's frame
 /// \param np_original optional named parameters of the original and of the algorithm:
-/// | name | description | default |
-/// |---|---|---|
-/// | `vertex_point_map` | the original's points | `get_const_property_map(CGAL::vertex_point, original)` |
-/// | `trim` | fraction of pairs left out while the alignments are ranked and in the first refinement, so that cropped or added parts do not bias them | 0.1 |
-/// | `final_trim` | the same for the last refinement (on a marked copy the farthest pairs are the marks) | 0.5 |
-/// | `screening_iterations`, `screening_points` | rigid steps and points of the screening | 6, 100 |
-/// | `candidates` | alignments that go on to the trials (the identity among them) | 8 |
-/// | `trial_iterations`, `trial_points` | steps and points of the trials | 8, 1500 |
-/// | `random_rotations` | rotations drawn from a fixed seed besides the 24 axis alignments (for cropped copies, whose axes moved) | 512 |
-/// | `number_of_iterations` | steps of each refinement at most | 100 |
-/// | `max_points` | suspect vertices used at most (an evenly strided subset) | 20000 |
-/// | `tolerance` | a step moving the kept points by less than this fraction of the original's bounding-box diagonal (RMS) ends a stage | 1e-10 |
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map}
+///     \cgalParamDescription{the original's points}
+///     \cgalParamDefault{`get_const_property_map(CGAL::vertex_point\, original)`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{trim}
+///     \cgalParamDescription{fraction of pairs left out while the alignments are ranked and in the first refinement\, so that cropped or added parts do not bias them}
+///     \cgalParamDefault{0.1}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{final_trim}
+///     \cgalParamDescription{the same for the last refinement (on a marked copy the farthest pairs are the marks)}
+///     \cgalParamDefault{0.5}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{screening_iterations\, screening_points}
+///     \cgalParamDescription{rigid steps and points of the screening}
+///     \cgalParamDefault{6\, 100}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{candidates}
+///     \cgalParamDescription{alignments that go on to the trials (the identity among them)}
+///     \cgalParamDefault{8}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{trial_iterations\, trial_points}
+///     \cgalParamDescription{steps and points of the trials}
+///     \cgalParamDefault{8\, 1500}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{random_rotations}
+///     \cgalParamDescription{rotations drawn from a fixed seed besides the 24 axis alignments (for cropped copies\, whose axes moved)}
+///     \cgalParamDefault{512}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{number_of_iterations}
+///     \cgalParamDescription{steps of each refinement at most}
+///     \cgalParamDefault{100}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{max_points}
+///     \cgalParamDescription{suspect vertices used at most (an evenly strided subset)}
+///     \cgalParamDefault{20000}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{tolerance}
+///     \cgalParamDescription{a step moving the kept points by less than this fraction of the original's bounding-box diagonal (RMS) ends a stage}
+///     \cgalParamDefault{1e-10}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \param np_suspect optional named parameters of the suspect:
-/// | name | description | default |
-/// |---|---|---|
-/// | `vertex_point_map` | the suspect's points | `get_const_property_map(CGAL::vertex_point, suspect)` |
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map}
+///     \cgalParamDescription{the suspect's points}
+///     \cgalParamDefault{`get_const_property_map(CGAL::vertex_point\, suspect)`}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \pre `0 <= trim < 1`, `0 <= final_trim < 1`
 /// \throws Invalid_mesh_error for empty or zero-area meshes and non-finite coordinates
 template <typename TriangleMesh, typename NamedParametersOriginal = CGAL::parameters::Default_named_parameters,

@@ -57,7 +57,7 @@ struct Resampling_result {
   std::vector<char> missing;
   std::size_t matched = 0;   ///< vertices taken from the suspect unchanged
   std::size_t projected = 0; ///< vertices projected onto the suspect and relaxed
-  std::size_t missing_count = 0;
+  std::size_t missing_count = 0; ///< vertices with no counterpart (`missing`)
 };
 
 /// \ingroup cgal_wm_resampling
@@ -78,21 +78,50 @@ struct Resampling_result {
 /// N = n nᵀ + t (I − n nᵀ), c_d = `deformation_weight`, t = `tangential_weight`).
 ///
 /// \tparam TriangleMesh a model of `FaceListGraph` (both meshes)
+/// \param original the mesh whose connectivity the result has
+/// \param suspect the registered copy
 /// \param np_original optional named parameters of the original and of the algorithm:
-/// | name | description | default |
-/// |---|---|---|
-/// | `vertex_point_map` | the original's points | `get_const_property_map(CGAL::vertex_point, original)` |
-/// | `match_fraction` | a claim closer than this fraction of the original vertex's mean edge length is matched outright | 0.1 |
-/// | `neighborhood_match_fraction` | a claim up to this fraction is matched when the neighbourhoods agree | 0.5 |
-/// | `missing_edges` | an unmatched vertex farther than this many mean edge lengths from the suspect is missing | 2 |
-/// | `deformation_weight` | c_d, the spring weight against the data term (the paper's 1e-3 pins vertices to their projections, which lack the tangential part of the mark) | 100 |
-/// | `tangential_weight` | t, the weight of the tangential offset from the nearest point relative to the normal one | 0.01 |
-/// | `projection_rounds` | rounds of nearest points and solve | 1 |
-/// | `cg_iterations` | conjugate-gradient iterations at most per round | 500 |
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map}
+///     \cgalParamDescription{the original's points}
+///     \cgalParamDefault{`get_const_property_map(CGAL::vertex_point\, original)`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{match_fraction}
+///     \cgalParamDescription{a claim closer than this fraction of the original vertex's mean edge length is matched outright}
+///     \cgalParamDefault{0.1}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{neighborhood_match_fraction}
+///     \cgalParamDescription{a claim up to this fraction is matched when the neighbourhoods agree}
+///     \cgalParamDefault{0.5}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{missing_edges}
+///     \cgalParamDescription{an unmatched vertex farther than this many mean edge lengths from the suspect is missing}
+///     \cgalParamDefault{2}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{deformation_weight}
+///     \cgalParamDescription{c_d\, the spring weight against the data term (the paper's 1e-3 pins vertices to their projections\, which lack the tangential part of the mark)}
+///     \cgalParamDefault{100}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{tangential_weight}
+///     \cgalParamDescription{t\, the weight of the tangential offset from the nearest point relative to the normal one}
+///     \cgalParamDefault{0.01}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{projection_rounds}
+///     \cgalParamDescription{rounds of nearest points and solve}
+///     \cgalParamDefault{1}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{cg_iterations}
+///     \cgalParamDescription{conjugate-gradient iterations at most per round}
+///     \cgalParamDefault{500}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \param np_suspect optional named parameters of the suspect:
-/// | name | description | default |
-/// |---|---|---|
-/// | `vertex_point_map` | the suspect's points (same point type as the original's) | `get_const_property_map(CGAL::vertex_point, suspect)` |
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map}
+///     \cgalParamDescription{the suspect's points (same point type as the original's)}
+///     \cgalParamDefault{`get_const_property_map(CGAL::vertex_point\, suspect)`}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \throws Invalid_mesh_error for an original the library cannot take (see
 ///   `internal::check_input_mesh()`), a suspect with no faces, or non-finite coordinates
 template <typename TriangleMesh, typename NamedParametersOriginal = CGAL::parameters::Default_named_parameters,

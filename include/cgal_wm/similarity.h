@@ -30,9 +30,9 @@ namespace cgal_wm {
 /// \ingroup cgal_wm_similarity
 /// `x -> scale * rotation * x + translation`.
 struct Similarity {
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  double scale = 1.;
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity(); ///< a rotation matrix
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();  ///< applied last
+  double scale = 1.;                                      ///< uniform, positive
 
   /// The image of `x`.
   Eigen::Vector3d operator()(const Eigen::Vector3d& x) const { return scale * (rotation * x) + translation; }
@@ -50,10 +50,15 @@ struct Similarity {
 /// \ingroup cgal_wm_similarity
 /// Applies `s` to every vertex of `tm`.
 /// \tparam TriangleMesh a model of `VertexListGraph`
+/// \param tm the mesh, moved in place
+/// \param s the transform
 /// \param np optional named parameters:
-/// | name | description | default |
-/// |---|---|---|
-/// | `vertex_point_map` | a read-write property map from vertices to points | `get(CGAL::vertex_point, tm)` |
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map}
+///     \cgalParamDescription{a read-write property map from vertices to points}
+///     \cgalParamDefault{`get(CGAL::vertex_point\, tm)`}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
 void apply_similarity(TriangleMesh& tm, const Similarity& s, const NamedParameters& np = CGAL::parameters::default_values())
 {

@@ -28,7 +28,12 @@ enum class Crop_side { x_min, x_max, y_min, y_max, z_min, z_max };
 /// face whose centroid lies beyond the plane is deleted. The paper's cropping removes a
 /// quarter from each side in turn.
 /// \tparam TriangleMesh a model of `MutableFaceGraph`
-/// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+/// \param tm the mesh, changed in place
+/// \param side the side of the bounding box the slab is taken from
+/// \param fraction the thickness of the slab, a fraction of the extent along its axis
+/// \param np optional named parameters among those below
+/// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `tm`}
+///   \cgalParamDefault{the internal point map of `tm`} \cgalParamNEnd \cgalNamedParamsEnd
 /// \pre `0 <= fraction <= 1`
 /// \throws Error otherwise.
 template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
@@ -50,7 +55,12 @@ void crop(TriangleMesh& tm, Crop_side side, double fraction, const NamedParamete
 /// Removes a ball around a random vertex (drawn from `Keyed_generator(seed)`): the radius is
 /// the distance to the centre within which `fraction` of the vertices lie, and every face
 /// whose centroid lies inside it is deleted.
-/// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+/// \param tm the mesh, changed in place
+/// \param fraction the fraction of the vertices inside the ball
+/// \param seed the seed that draws the centre
+/// \param np optional named parameters among those below
+/// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `tm`}
+///   \cgalParamDefault{the internal point map of `tm`} \cgalParamNEnd \cgalNamedParamsEnd
 /// \pre `0 <= fraction <= 1`
 /// \throws Error otherwise.
 template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>

@@ -40,7 +40,12 @@ enum class Subdivision_scheme {
 /// count by 4, one √3 step by 3 (on a closed mesh). Wang et al.'s benchmark applies one step
 /// of each.
 /// \tparam TriangleMesh a model of `MutableFaceGraph`
-/// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+/// \param tm the mesh, changed in place
+/// \param scheme the subdivision scheme
+/// \param steps subdivision steps
+/// \param np optional named parameters among those below
+/// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `tm`}
+///   \cgalParamDefault{the internal point map of `tm`} \cgalParamNEnd \cgalNamedParamsEnd
 /// \pre `tm` is a triangle mesh and `1 <= steps <= 4`
 /// \throws Error otherwise.
 template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
@@ -66,7 +71,12 @@ void subdivide(TriangleMesh& tm, Subdivision_scheme scheme, unsigned steps = 1,
 /// edge length of `edge_length_factor` times the mean edge length of `tm` (1 = the mean edge
 /// length), `iterations` iterations, borders remeshed too (not protected). Every vertex
 /// moves and the connectivity changes.
-/// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+/// \param tm the mesh, changed in place
+/// \param edge_length_factor the target edge length, a multiple of the mean edge length
+/// \param iterations remeshing iterations
+/// \param np optional named parameters among those below
+/// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `tm`}
+///   \cgalParamDefault{the internal point map of `tm`} \cgalParamNEnd \cgalNamedParamsEnd
 /// \pre `tm` is a triangle mesh, `0.1 <= edge_length_factor <= 10`, `1 <= iterations <= 20`
 /// \throws Error otherwise.
 template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
@@ -97,7 +107,11 @@ void remesh_isotropically(TriangleMesh& tm, double edge_length_factor = 1., unsi
 /// mean, and a triangle survives when its three vertices fall into three different cells
 /// (once per cell triple). The result is, by design, a triangle soup: it usually has
 /// non-manifold edges and vertices. A pipeline's usual cell is 1 % of the diagonal.
-/// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+/// \param tm the mesh
+/// \param cell_fraction the side of a cell, a fraction of the bounding-box diagonal
+/// \param np optional named parameters among those below
+/// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `tm`}
+///   \cgalParamDefault{the internal point map of `tm`} \cgalParamNEnd \cgalNamedParamsEnd
 /// \pre `1e-4 <= cell_fraction <= 0.5`
 /// \throws Error otherwise.
 template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>

@@ -26,7 +26,12 @@ namespace cgal_wm {
 /// `lambda = 0.03` with 5, 10, 30 and 50 iterations; a strong pipeline smoothing is
 /// `lambda = 0.5` with 15.
 /// \tparam TriangleMesh a model of `FaceListGraph` and `EdgeListGraph`
-/// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+/// \param tm the mesh, changed in place
+/// \param lambda the step
+/// \param iterations the number of steps
+/// \param np optional named parameters among those below
+/// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `tm`}
+///   \cgalParamDefault{the internal point map of `tm`} \cgalParamNEnd \cgalNamedParamsEnd
 /// \pre `0 <= lambda <= 1`
 /// \throws Error otherwise.
 template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
@@ -41,7 +46,13 @@ void laplacian_smooth(TriangleMesh& tm, double lambda, unsigned iterations,
 /// Taubin's λ|μ smoothing with uniform weights: `steps` times an umbrella step of factor
 /// `lambda` followed by one of factor `mu` (negative), which smooths without the shrinkage of
 /// plain Laplacian smoothing. Taubin's usual pair is `lambda = 0.5`, `mu = -0.53`.
-/// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+/// \param tm the mesh, changed in place
+/// \param steps the number of lambda-mu pairs
+/// \param lambda the shrinking step
+/// \param mu the inflating step (negative)
+/// \param np optional named parameters among those below
+/// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `tm`}
+///   \cgalParamDefault{the internal point map of `tm`} \cgalParamNEnd \cgalNamedParamsEnd
 /// \pre `0 < lambda <= 1` and `-1 <= mu < -lambda`
 /// \throws Error otherwise.
 template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
@@ -58,7 +69,12 @@ void taubin_smooth(TriangleMesh& tm, unsigned steps, double lambda = 0.5, double
 /// of every vertex (`relax_mesh()` with its defaults) give a smoothed mesh `r`, and every
 /// vertex becomes `r + factor * (p - r)`. `factor = 0` is the filtering (Table 1: 15 steps),
 /// `factor = 2` the enhancement (the details doubled after 15 steps).
-/// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+/// \param tm the mesh, changed in place
+/// \param steps relaxation sweeps
+/// \param factor the detail factor
+/// \param np optional named parameters among those below
+/// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `tm`}
+///   \cgalParamDefault{the internal point map of `tm`} \cgalParamNEnd \cgalNamedParamsEnd
 /// \pre `tm` is a triangle mesh and `factor` is finite and in `[0, 10]`
 /// \throws Error otherwise.
 template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
@@ -84,7 +100,12 @@ void relaxation_filter(TriangleMesh& tm, unsigned steps, double factor,
 /// 0.1875`, with `factor = 0` (filtering) and `factor = 2` (enhancement). The pyramid's
 /// collapse filters may stop it above the requested level; it then works from the coarsest
 /// level reached.
-/// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+/// \param tm the mesh, changed in place
+/// \param coarse_fraction the coarsest level, a fraction of the vertex count
+/// \param factor the detail factor
+/// \param np optional named parameters among those below
+/// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `tm`}
+///   \cgalParamDefault{the internal point map of `tm`} \cgalParamNEnd \cgalNamedParamsEnd
 /// \pre `0 < coarse_fraction < 1`, `0 <= factor <= 10`, and `tm` is a manifold triangle mesh
 ///   without isolated vertices (`build_pyramid()`'s preconditions)
 /// \throws Error (or `Invalid_mesh_error` from `build_pyramid()`) otherwise.

@@ -9,7 +9,8 @@
 // marks its own vertices, so detection needs one Watermark_detector per buyer; here they share
 // the embedder's pyramid ("detector_build_seconds"), and one detector rebuilt from the
 // original alone is timed as well ("standalone_detector_seconds"). Prints one JSON object; times are medians over
-// the copies unless named otherwise.
+// the copies unless named otherwise; "copies_per_second" counts every copy, "later_copies_per_second" all but
+// the first (which analyses the levels and computes the closed loop's responses, "first_embed_seconds").
 
 #include <cgal_wm/io.h>
 #include <cgal_wm/watermark.h>
@@ -145,6 +146,8 @@ int main(int argc, char** argv)
     out["embed_seconds"] = median(embed_times);
     out["first_embed_seconds"] = embed_times.front(); // includes filling the embedder's level cache
     out["copies_per_second"] = double(copies) / embed_total;
+    // after the first copy, which analyses the levels and computes the closed loop's responses
+    out["later_copies_per_second"] = double(copies - 1) / (embed_total - embed_times.front());
     out["detector_build_seconds"] = median(build_times);
     {
       const auto t1 = std::chrono::steady_clock::now();

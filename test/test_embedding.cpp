@@ -7,6 +7,8 @@
 #include <cgal_wm/embedding.h>
 #include <cgal_wm/metrics.h>
 
+#include <atomic>
+#include <set>
 #include <thread>
 
 using test::K;
@@ -146,6 +148,43 @@ TEST_CASE("embedders are safe to share between threads: concurrent results equal
     CHECK(parallel[i].positions == serial[i].positions);
     CHECK(parallel[i].record.level == serial[i].record.level);
   }
+}
+
+TEST_CASE("a parallel fingerprint run matches the serial one bit for bit, whatever the order", "[embedding]")
+{
+  // The closed loop's responses are computed once per level and shared by every copy; which
+  // copy asks first, and on which thread, must not change any copy.
+  const Mesh m = test::load("elephant");
+  std::vector<std::string> keys;
+  for (int i = 0; i < 12; ++i) keys.push_back("buyer " + std::to_string(i));
+  std::vector<cgal_wm::Embedding_result<K>> serial, parallel(keys.size());
+  {
+    const cgal_wm::Watermark_embedder<K> e(m);
+    for (const auto& k : keys) serial.push_back(e.embed(k));
+  }
+  const cgal_wm::Watermark_embedder<K> e(m);
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t t; (t = next++) < keys.size();) {
+      const std::size_t i = keys.size() - 1 - t; // the other way round
+      parallel[i] = e.embed(keys[i]);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 0; j < 3; ++j) threads.emplace_back(work);
+  for (auto& t : threads) t.join();
+  std::set<std::size_t> levels;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    INFO("key " << keys[i]);
+    CHECK(parallel[i].positions == serial[i].positions);
+    CHECK(parallel[i].record.rms == serial[i].record.rms);
+    CHECK(parallel[i].record.marked.size() == serial[i].record.marked.size());
+    CHECK(parallel[i].watermark == serial[i].watermark);
+    CHECK(parallel[i].unattacked_correlation == serial[i].unattacked_correlation);
+    levels.insert(serial[i].record.level);
+  }
+  // the keys spread over more than one level, so that levels' responses are built concurrently
+  CHECK(levels.size() >= 2);
 }
 
 TEST_CASE("embedding is generic: Polyhedron_3 gives the Surface_mesh result", "[embedding][generic]")

@@ -9,15 +9,16 @@
 /// key, never two neighbours (level_selection.h); move each by
 /// `alpha * min_edge * (w_x, w_y, w_z)`; resynthesise the fine mesh with the original details.
 /// The paper stops there ("open loop"). Because synthesis followed by analysis does not give
-/// the edit back, the default "closed loop" corrects the coarse offsets with a regularised
-/// Gauss–Newton iteration until the re-analysed coarse level carries every bit, then scales
-/// the result to the distortion of the open-loop embedding (or to a requested RMS), so that
-/// both compare at equal distortion.
+/// the edit back, the default "closed loop" adds the zero-detail synthesis of coarse offsets
+/// to the original, chosen by a regularised Gauss–Newton iteration so that the re-analysed
+/// coarse level carries every bit, at the distortion the paper's offsets have in that model
+/// (or at a requested RMS).
 
 #include <cgal_wm/defaults.h>
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/extraction.h>
 #include <cgal_wm/internal/closed_loop.h>
+#include <cgal_wm/internal/level_response.h>
 #include <cgal_wm/internal/watermark_original.h>
 #include <cgal_wm/level_selection.h>
 #include <cgal_wm/payload.h>
@@ -90,13 +91,15 @@ struct Embedding_result {
 
 /// \ingroup cgal_wm_watermark
 /// Embeds watermarks into copies of one original. The pyramid is built once, in the
-/// constructor; every `embed()` call then costs one level choice (each level analysed once),
-/// the closed-loop iteration and syntheses: a model shop fingerprints each buyer's copy with
-/// its own key from one embedder.
+/// constructor; the first `embed()` on a level analyses it and computes the closed loop's
+/// responses of its candidate vertices, and every later call costs the level choice, a small
+/// solve and one sum of responses: a model shop fingerprints each buyer's copy with its own
+/// key from one embedder.
 ///
 /// Thread safety: `embed()`, `embed_message()` and `extract()` may be called from several
-/// threads at once; the analysed levels they share are built once each under a lock
-/// (internal::Watermark_original). Copies of an embedder share its pyramid and levels.
+/// threads at once; the analysed levels and responses they share are built once each under a
+/// lock, and a copy does not depend on which thread or copy built them. Copies of an embedder
+/// share its pyramid, levels and responses.
 template <typename Kernel = CGAL::Exact_predicates_inexact_constructions_kernel>
 class Watermark_embedder {
 public:
@@ -128,6 +131,7 @@ public:
     for (std::size_t l : ladder.levels)
       if (l >= reached) ladder_.push_back(l);
     if (ladder_.empty()) ladder_.push_back(reached);
+    responses_ = std::make_shared<const internal::Response_store<Kernel>>(options.threshold * original_->largest_side());
   }
 
   /// The pyramid of the original.
@@ -144,7 +148,7 @@ public:
     double budget = 0.;
     if (options_.closed_loop) {
       // the budget is the paper's embedding of the paper's selection, before any replacement
-      if (options_.target_rms <= 0.) budget = open_loop_rms(choice, watermark_bits(key, choice.fitting_bits));
+      if (options_.target_rms <= 0.) budget = paper_rms(choice, watermark_bits(key, choice.fitting_bits));
       prefer_responsive(choice, key, options_.bits);
     }
     return embed_bits(watermark_bits(key, choice.fitting_bits), choice, options_.bits, std::string(), budget);
@@ -162,7 +166,7 @@ public:
     auto choice = choose_level(key, requested);
     double budget = 0.;
     if (options_.closed_loop && choice.fitting_bits >= need) {
-      if (options_.target_rms <= 0.) budget = open_loop_rms(choice, encode_message(message, key, choice.fitting_bits));
+      if (options_.target_rms <= 0.) budget = paper_rms(choice, encode_message(message, key, choice.fitting_bits));
       prefer_responsive(choice, key, requested);
     }
     if (choice.fitting_bits < need)
@@ -191,7 +195,6 @@ public:
 private:
   struct Choice : Vertex_selection {
     const Watermark_level<Kernel>* level = nullptr;
-    Eigen::MatrixXd response; // closed loop: coarse_response() of `marked`
   };
 
   Choice select(const Watermark_level<Kernel>& L, const std::string& key, std::size_t bits,
@@ -223,65 +226,79 @@ private:
   void prefer_responsive(Choice& c, const std::string& key, std::size_t bits) const
   {
     std::vector<char> banned(pyramid().fine_vertex_count(), 0);
-    internal::Response_columns columns;
     for (int round = 0; round < defaults::replacement_rounds && !c.marked.empty(); ++round) {
-      c.response = internal::coarse_response(*c.level, c.marked, columns);
+      const auto cols = responses_->at(*c.level).columns(c.marked);
       std::vector<double> own(c.marked.size());
-      for (std::size_t j = 0; j < own.size(); ++j) own[j] = c.response(Eigen::Index(j), Eigen::Index(j));
+      for (std::size_t j = 0; j < own.size(); ++j) own[j] = cols[j]->coarse[std::size_t(c.level->row(c.marked[j].vertex))];
       const auto weak = weak_responders(own);
       if (weak.empty()) return;
       for (std::size_t j : weak) banned[c.marked[j].vertex] = 1;
       c = select(*c.level, key, bits, &banned);
     }
-    if (!c.marked.empty()) c.response = internal::coarse_response(*c.level, c.marked, columns);
   }
 
-  // The RMS displacement of the paper's open-loop embedding of `w` with `choice`.
-  double open_loop_rms(const Choice& choice, const std::vector<int>& w) const
+  internal::Additive_model<Kernel> model(const Choice& choice) const
   {
-    Pyramid_analysis<Kernel> a = choice.level->analysis();
-    std::size_t k = 0;
-    for (const auto& m : choice.marked) {
-      double d[3] = {0., 0., 0.};
-      for (unsigned c = 0; c < m.bits; ++c, ++k) d[c] = options_.strength * m.min_edge * w[k];
-      const auto& p = a.positions[m.vertex];
-      a.positions[m.vertex] = Point_3(p.x() + d[0], p.y() + d[1], p.z() + d[2]);
-    }
-    return internal::rms_displacement(pyramid().synthesize(a), pyramid().original_positions(), original_->diagonal());
+    return internal::additive_model(responses_->at(*choice.level), choice.marked);
+  }
+
+  // The paper's offsets of `w` on `choice`, 3 x M coordinate-major (see Coarse_edit).
+  std::vector<double> paper_offsets(const Choice& choice, const std::vector<int>& w) const
+  {
+    const std::size_t M = choice.marked.size();
+    std::vector<double> d(3 * M, 0.);
+    for (std::size_t j = 0, k = 0; j < M; ++j)
+      for (unsigned c = 0; c < choice.marked[j].bits; ++c, ++k) d[c * M + j] = options_.strength * choice.marked[j].min_edge * w[k];
+    return d;
+  }
+
+  // The RMS displacement of the paper's offsets of `w` with `choice` in the additive model.
+  double paper_rms(const Choice& choice, const std::vector<int>& w) const
+  {
+    const auto m = model(choice);
+    const internal::Linear_edit edit(m.J, m.G, pyramid().fine_vertex_count(), original_->diagonal());
+    return edit.rms(paper_offsets(choice, w));
   }
 
   // `open_budget`: the distortion budget of the closed loop when no target RMS is set (the
-  // paper's open-loop RMS for the same key and level); 0 means that of `choice` itself.
+  // paper's RMS for the same key and level); 0 means that of `choice` itself.
   Embedding_result<Kernel> embed_bits(const std::vector<int>& w, const Choice& choice, std::size_t requested,
                                       const std::string& message, double open_budget) const
   {
+    std::vector<double> delta = paper_offsets(choice, w);
+    if (!options_.closed_loop) {
+      // the paper: full synthesis of the edited analysis
+      const internal::Coarse_edit<Kernel> edit(*choice.level, choice.marked, original_->diagonal());
+      std::vector<Point_3> fine = edit.synthesize(delta);
+      if (options_.target_rms > 0.) internal::spend_budget(edit, delta, fine, options_.target_rms);
+      return make_result(std::move(fine), w, choice, requested, message, nullptr);
+    }
     const std::size_t M = choice.marked.size();
-    const internal::Coarse_edit<Kernel> edit(*choice.level, choice.marked, original_->diagonal());
     internal::Margin_goals g;
-    g.target.assign(3 * M, 0.);
+    g.target = delta;
     g.scale.assign(3 * M, 0.);
     g.alpha = options_.strength;
-    for (std::size_t j = 0, k = 0; j < M; ++j) {
+    for (std::size_t j = 0; j < M; ++j) {
       g.min_edge.push_back(choice.marked[j].min_edge);
-      for (unsigned c = 0; c < choice.marked[j].bits; ++c, ++k) {
-        g.scale[c * M + j] = g.alpha * choice.marked[j].min_edge;
-        g.target[c * M + j] = g.scale[c * M + j] * w[k];
-      }
+      for (unsigned c = 0; c < choice.marked[j].bits; ++c) g.scale[c * M + j] = g.alpha * choice.marked[j].min_edge;
     }
-    std::vector<double> delta = g.target; // the paper's offsets
-    std::vector<Point_3> fine = edit.synthesize(delta);
+    const auto m = model(choice);
+    const internal::Linear_edit edit(m.J, m.G, pyramid().fine_vertex_count(), original_->diagonal());
+    std::vector<double> state = edit.synthesize(delta);
     const double budget =
-        options_.target_rms > 0. ? options_.target_rms : (open_budget > 0. ? open_budget : edit.rms(fine));
-    if (options_.closed_loop)
-      internal::run_closed_loop(edit, choice.response, g, budget,
-                                {options_.iterations, options_.regularization, options_.max_offset}, delta, fine);
-    else if (options_.target_rms > 0.)
-      edit.spend_budget(delta, fine, budget);
-    return make_result(std::move(fine), w, choice, requested, message);
+        options_.target_rms > 0. ? options_.target_rms : (open_budget > 0. ? open_budget : edit.rms(state));
+    internal::run_closed_loop(edit, m.J, g, budget, {options_.iterations, options_.regularization, options_.max_offset},
+                              delta, state);
+    // the replayed level of the copy is the original's plus J delta (replay is linear)
+    const std::vector<double> e = edit.offsets(delta);
+    return make_result(responses_->at(*choice.level).synthesize(m.columns, delta), w, choice, requested, message, &e);
   }
 
+  // `offsets`: the re-analysed offsets of `fine` at the marked vertices (3 x M,
+  // coordinate-major) when known; else the self-check replays `fine`.
   Embedding_result<Kernel> make_result(std::vector<Point_3> fine, const std::vector<int>& w, const Choice& choice,
-                                       std::size_t requested, const std::string& message) const
+                                       std::size_t requested, const std::string& message,
+                                       const std::vector<double>* offsets) const
   {
     Embedding_result<Kernel> out;
     Watermark_record& r = out.record;
@@ -303,7 +320,8 @@ private:
     r.message = message;
     r.marked = choice.marked;
     r.rms = internal::rms_displacement(fine, pyramid().original_positions(), r.diagonal, &r.max);
-    const auto x = extract_watermark_bits(*choice.level, fine, r, Extractor::sign);
+    const auto x = offsets ? internal::offset_signs(*offsets, choice.marked)
+                           : extract_watermark_bits(*choice.level, fine, r, Extractor::sign);
     out.unattacked_correlation = linear_correlation(x, w).value;
     std::size_t wrong = 0;
     for (std::size_t k = 0; k < w.size(); ++k) wrong += (x[k] != w[k]);
@@ -315,6 +333,7 @@ private:
 
   Embedding_options options_;
   std::shared_ptr<const internal::Watermark_original<Kernel>> original_;
+  std::shared_ptr<const internal::Response_store<Kernel>> responses_;
   std::vector<std::size_t> ladder_;
 };
 

@@ -3,9 +3,9 @@
 #define CGAL_WM_INTERNAL_CLOSED_LOOP_H
 
 // The closed-loop solver of the embedding (docs/algorithm.md §4): coarse offsets of the marked
-// vertices, their synthesis and re-analysis, the coarse response matrix J, the rescale to a
-// distortion budget and the regularised Gauss-Newton iteration that makes the re-analysed
-// level carry every bit.
+// vertices with their full synthesis and re-analysis (Coarse_edit, the open loop) or their
+// additive model (Linear_edit, the closed loop), the rescale to a distortion budget and the
+// regularised Gauss-Newton iteration that makes the re-analysed level carry every bit.
 
 #include <cgal_wm/defaults.h>
 #include <cgal_wm/internal/geometry.h>
@@ -18,7 +18,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <utility>
 #include <vector>
 
@@ -31,6 +30,7 @@ template <typename Kernel>
 class Coarse_edit {
 public:
   using Point_3 = typename Kernel::Point_3;
+  using State = std::vector<Point_3>;
 
   Coarse_edit(const Watermark_level<Kernel>& level, const std::vector<Marked_vertex>& marked, double diagonal)
       : level_(level), marked_(marked), diagonal_(diagonal)
@@ -71,68 +71,88 @@ public:
     return rms_displacement(fine, level_.pyramid().original_positions(), diagonal_, max_out);
   }
 
-  // Scales `d` so that the fine displacement spends exactly `budget`; returns the factor
-  // applied (the map is close to linear, so two or three passes suffice). `fine` is the
-  // synthesis of `d`, before and after.
-  double spend_budget(std::vector<double>& d, std::vector<Point_3>& fine, double budget) const
-  {
-    double total = 1.;
-    for (int pass = 0; pass < 3; ++pass) {
-      const double r = rms(fine);
-      if (!(r > 0.)) break;
-      const double f = budget / r;
-      if (std::abs(f - 1.) < 1e-3) break;
-      for (auto& x : d) x *= f;
-      total *= f;
-      fine = synthesize(d);
-    }
-    return total;
-  }
-
 private:
   const Watermark_level<Kernel>& level_;
   const std::vector<Marked_vertex>& marked_;
   double diagonal_;
 };
 
-// Columns of the coarse response, one per edited vertex, each holding the response at every
-// vertex present on the level (in the order of `Watermark_level::present()`). The columns do
-// not depend on which other vertices are marked, so replacement rounds only compute new ones.
-using Response_columns = std::map<Index, std::vector<double>>;
+// The closed loop's model of an edit (docs/algorithm.md §4): the marked copy is the original
+// plus the zero-detail synthesis of the coarse offsets, `sum_j delta_j B_j` per coordinate
+// (`B_j` the fine response of marked vertex j, Level_response), so its state is the offsets
+// themselves; the re-analysed offsets are `J delta` and the RMS displacement comes from the
+// inner products `G = B^T B`. Same interface as Coarse_edit, whose state is the fine mesh.
+class Linear_edit {
+public:
+  using State = std::vector<double>;
 
-// J (M x M): response of the re-analysed coarse coordinate of marked vertex i to a unit edit
-// of marked vertex j's coarse coordinate, through zero-detail synthesis and replay. It is the
-// same for x, y and z (both operators act per coordinate).
-template <typename Kernel>
-Eigen::MatrixXd coarse_response(const Watermark_level<Kernel>& L, const std::vector<Marked_vertex>& marked,
-                                Response_columns& columns)
-{
-  const auto& pyramid = L.pyramid();
-  const std::size_t M = marked.size(), N = pyramid.fine_vertex_count();
-  std::vector<Index> missing;
-  for (const auto& m : marked)
-    if (!columns.count(m.vertex)) missing.push_back(m.vertex);
-  const std::size_t block =
-      std::max<std::size_t>(1, std::min<std::size_t>(missing.size(), (std::size_t(1) << 25) / std::max<std::size_t>(1, N)));
-  std::vector<double> values;
-  for (std::size_t j0 = 0; j0 < missing.size(); j0 += block) {
-    const std::size_t B = std::min(block, missing.size() - j0);
-    values.assign(N * B, 0.);
-    for (std::size_t b = 0; b < B; ++b) values[std::size_t(missing[j0 + b]) * B + b] = 1.;
-    pyramid.subdivide_channels(values, B, L.vertex_count());
-    pyramid.replay_channels(values, B, L.vertex_count());
-    for (std::size_t b = 0; b < B; ++b) {
-      std::vector<double>& col = columns[missing[j0 + b]];
-      col.resize(L.present().size());
-      for (std::size_t i = 0; i < L.present().size(); ++i) col[i] = values[std::size_t(L.present()[i]) * B + b];
+  // `J`, `G`: M x M; `fine_vertices`: N; `diagonal`: the original's bounding-box diagonal.
+  Linear_edit(const Eigen::MatrixXd& J, const Eigen::MatrixXd& G, std::size_t fine_vertices, double diagonal)
+      : J_(J), G_(G), n_(double(std::max<std::size_t>(1, fine_vertices))), diagonal_(diagonal)
+  {
+  }
+
+  State synthesize(const std::vector<double>& delta) const { return delta; }
+
+  std::vector<double> offsets(const State& delta) const
+  {
+    const Eigen::Index M = J_.rows();
+    std::vector<double> e(delta.size());
+    for (Eigen::Index c = 0; c < 3; ++c) {
+      const Eigen::VectorXd r = J_ * Eigen::Map<const Eigen::VectorXd>(delta.data() + c * M, M);
+      for (Eigen::Index i = 0; i < M; ++i) e[std::size_t(c * M + i)] = r[i];
     }
+    return e;
   }
-  Eigen::MatrixXd J(M, M);
-  for (std::size_t j = 0; j < M; ++j) {
-    const std::vector<double>& col = columns.at(marked[j].vertex);
-    for (std::size_t i = 0; i < M; ++i) J(Eigen::Index(i), Eigen::Index(j)) = col[std::size_t(L.row(marked[i].vertex))];
+
+  double rms(const State& delta) const
+  {
+    const Eigen::Index M = G_.rows();
+    double s = 0.;
+    for (Eigen::Index c = 0; c < 3; ++c) {
+      const Eigen::Map<const Eigen::VectorXd> d(delta.data() + c * M, M);
+      s += d.dot(G_ * d);
+    }
+    return std::sqrt(std::max(0., s) / n_) / diagonal_;
   }
-  return J;
+
+private:
+  const Eigen::MatrixXd& J_;
+  const Eigen::MatrixXd& G_;
+  double n_, diagonal_;
+};
+
+// The bits that offsets `e` (3 x M, coordinate-major) carry, in bit order, as extraction
+// reads them: the sign, 0 for none.
+inline std::vector<int> offset_signs(const std::vector<double>& e, const std::vector<Marked_vertex>& marked)
+{
+  const std::size_t M = marked.size();
+  std::vector<int> x;
+  for (std::size_t j = 0; j < M; ++j)
+    for (unsigned c = 0; c < marked[j].bits; ++c) {
+      const double d = e[c * M + j];
+      x.push_back(d > 0. ? 1 : (d < 0. ? -1 : 0));
+    }
+  return x;
+}
+
+// Scales `d` so that the fine displacement of `edit` spends exactly `budget`; returns the
+// factor applied (the map is close to linear, so two or three passes suffice). `state` is
+// `edit.synthesize(d)`, before and after.
+template <typename Edit>
+double spend_budget(const Edit& edit, std::vector<double>& d, typename Edit::State& state, double budget)
+{
+  double total = 1.;
+  for (int pass = 0; pass < 3; ++pass) {
+    const double r = edit.rms(state);
+    if (!(r > 0.)) break;
+    const double f = budget / r;
+    if (std::abs(f - 1.) < 1e-3) break;
+    for (auto& x : d) x *= f;
+    total *= f;
+    state = edit.synthesize(d);
+  }
+  return total;
 }
 
 // The goal of every carried coordinate (`target`, the paper's signed offset) and its scale
@@ -197,12 +217,11 @@ bool gauss_newton_step(const Eigen::MatrixXd& J, const Solver& solver, const std
 // every bit with the largest common margin the budget allows. Only coordinates short of their
 // margin are pulled (a hinge), so that well-carried bits do not spend the budget. J is the
 // response of zero-detail synthesis plus replay, which matches the full (frame-rotating)
-// response to first order closely in practice. On return `delta` holds the best offsets
-// found and `fine` their synthesis.
-template <typename Kernel>
-void run_closed_loop(const Coarse_edit<Kernel>& edit, const Eigen::MatrixXd& J, const Margin_goals& g, double budget,
-                     const Closed_loop_settings& s, std::vector<double>& delta,
-                     std::vector<typename Kernel::Point_3>& fine)
+// response to first order closely in practice; with Linear_edit it is the exact response. On
+// return `delta` holds the best offsets found and `fine` the state of their synthesis.
+template <typename Edit>
+void run_closed_loop(const Edit& edit, const Eigen::MatrixXd& J, const Margin_goals& g, double budget,
+                     const Closed_loop_settings& s, std::vector<double>& delta, typename Edit::State& fine)
 {
   Eigen::MatrixXd Nm = J.transpose() * J;
   Nm.diagonal().array() += s.regularization * Nm.diagonal().mean();
@@ -215,7 +234,7 @@ void run_closed_loop(const Coarse_edit<Kernel>& edit, const Eigen::MatrixXd& J, 
       if (!gauss_newton_step(J, solver, edit.offsets(fine), g, level_scale, s.max_offset, delta)) break;
       fine = edit.synthesize(delta);
     }
-    const double f = edit.spend_budget(delta, fine, budget);
+    const double f = spend_budget(edit, delta, fine, budget);
     level_scale *= f;
     const auto q = margin_quality(edit.offsets(fine), g);
     if (q < best_q) {

@@ -4,6 +4,7 @@
 // algorithm lives in include/cgal_wm. Run `cgal_wm --help` or `cgal_wm VERB --help`.
 
 #include "attack_command.h"
+#include "fingerprint_command.h"
 
 #include <cgal_wm/attacks.h>
 #include <cgal_wm/internal/parse_number.h>
@@ -522,6 +523,7 @@ int CGAL_WM_MAIN(int argc, char** argv)
                           "  embed   ORIGINAL OUTPUT --key-file FILE [...]   mark a copy\n"
                           "  detect  ORIGINAL SUSPECT --key-file FILE --record FILE [...]   test a copy (exit 0 = detected)\n"
                           "  attack  NAME INPUT OUTPUT [--PARAMETER V ...] [--seed S]   damage a copy (attack --list)\n"
+                          "  fingerprint ORIGINAL --keys FILE --out-dir DIR [--jobs N] [--shard I/N]   a marked copy per key\n"
                           "  info    MESH   describe a mesh\n"
                           "cgal_wm VERB --help for the options of a verb, cgal_wm --version for the version\n";
   if (argc < 2) {
@@ -535,6 +537,7 @@ int CGAL_WM_MAIN(int argc, char** argv)
     if (verb == "detect") return cmd_detect(args);
     if (verb == "info") return cmd_info(args);
     if (verb == "attack") return cgal_wm_cli::attack_command(args);
+    if (verb == "fingerprint") return cgal_wm_cli::fingerprint_command(args);
     if (verb == "--help" || verb == "-h" || verb == "help") {
       std::cout << top;
       return 0;
@@ -544,7 +547,7 @@ int CGAL_WM_MAIN(int argc, char** argv)
                 << ")\n";
       return 0;
     }
-    std::cerr << "cgal_wm: unknown verb '" << verb << "' (embed, detect, attack or info; see cgal_wm --help)\n";
+    std::cerr << "cgal_wm: unknown verb '" << verb << "' (embed, detect, attack, fingerprint or info; see cgal_wm --help)\n";
     return 2;
   } catch (const Help_shown&) {
     return 0;

@@ -64,4 +64,8 @@ if(CGAL_WM_BUILD_EXAMPLES)
   add_test(NAME attack_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/attack_test.sh $<TARGET_FILE:cgal_wm_cli>
                    ${CGAL_WM_DATA_DIR}/head.off)
+  # Batch fingerprinting: names, summary, shards, resumption, threads, refusals.
+  add_test(NAME fingerprint_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fingerprint_test.sh $<TARGET_FILE:cgal_wm_cli>
+                   ${CGAL_WM_DATA_DIR}/head.off)
 endif()

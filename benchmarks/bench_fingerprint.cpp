@@ -10,7 +10,8 @@
 // the embedder's pyramid ("detector_build_seconds"), and one detector rebuilt from the
 // original alone is timed as well ("standalone_detector_seconds"). Prints one JSON object; times are medians over
 // the copies unless named otherwise; "copies_per_second" counts every copy, "later_copies_per_second" all but
-// the first (which analyses the levels and computes the closed loop's responses, "first_embed_seconds").
+// the first (which analyses the levels and computes the closed loop's responses, "first_embed_seconds"),
+// "warm_copies_per_second" a second pass over the same keys, once every level they use is prepared.
 
 #include <cgal_wm/io.h>
 #include <cgal_wm/watermark.h>
@@ -102,6 +103,12 @@ int main(int argc, char** argv)
     }
     double embed_total = 0.;
     for (double t : embed_times) embed_total += t;
+    // The same keys again: every level they use has its responses by now, so this is the rate
+    // of a long batch (the copies are the same; checked below).
+    bool warm_same = true;
+    t0 = std::chrono::steady_clock::now();
+    for (std::size_t c = 0; c < copies; ++c) warm_same = warm_same && embedder.embed(keys[c]).positions == marked[c].positions;
+    const double warm_total = seconds_since(t0);
 
     // Buyer c's detector tests copy c (must detect) and copy c+1 (must not).
     std::vector<double> build_times, detect_times;
@@ -148,6 +155,9 @@ int main(int argc, char** argv)
     out["copies_per_second"] = double(copies) / embed_total;
     // after the first copy, which analyses the levels and computes the closed loop's responses
     out["later_copies_per_second"] = double(copies - 1) / (embed_total - embed_times.front());
+    out["warm_copies_per_second"] = double(copies) / warm_total;
+    out["warm_seconds_per_copy"] = warm_total / double(copies);
+    out["warm_copies_identical"] = warm_same;
     out["detector_build_seconds"] = median(build_times);
     {
       const auto t1 = std::chrono::steady_clock::now();

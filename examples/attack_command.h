@@ -148,24 +148,11 @@ inline Attack_request parse_attack_request(const std::vector<std::string>& args)
   return r;
 }
 
-// Writes `soup` to `path` (format by extension) through a temporary file renamed into place.
+// Writes `soup` to `path` (format by extension) atomically, as every output of the command.
 template <typename Point>
 void write_soup_atomically(const std::string& path, const cgal_wm::Triangle_soup<Point>& soup)
 {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  fs::path tmp = target;
-  tmp.replace_filename("." + target.filename().string() + ".tmp" + target.extension().string());
-  std::error_code ec;
-  if (!CGAL::IO::write_polygon_soup(tmp.string(), soup.points, soup.triangles, CGAL::parameters::stream_precision(17))) {
-    fs::remove(tmp, ec);
-    throw cgal_wm::Io_error("cgal_wm: cannot write '" + path + "' (unknown extension or unwritable directory)");
-  }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw cgal_wm::Io_error("cgal_wm: cannot move the output into place at '" + path + "'");
-  }
+  cgal_wm::write_polygon_soup_atomically(path, soup.points, soup.triangles);
 }
 
 inline int run_attack_request(const Attack_request& r)

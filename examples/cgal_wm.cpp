@@ -518,6 +518,8 @@ int cmd_info(const std::vector<std::string>& args)
 
 int CGAL_WM_MAIN(int argc, char** argv)
 {
+  // SIGINT, SIGTERM, SIGHUP and SIGQUIT remove the temporary files of an output being written
+  cgal_wm::remove_temporary_files_on_signals();
   const std::string top = "usage: cgal_wm VERB ...\n"
                           "  embed   ORIGINAL OUTPUT --key-file FILE [...]   mark a copy\n"
                           "  detect  ORIGINAL SUSPECT --key-file FILE --record FILE [...]   test a copy (exit 0 = detected)\n"

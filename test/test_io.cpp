@@ -8,10 +8,15 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <thread>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 using test::Mesh;
@@ -85,6 +90,81 @@ TEST_CASE("an output set is written completely or not at all", "[io]")
   CHECK_THROWS_WITH(cgal_wm::write_mesh_atomically(dir / "c.xyz", head), Catch::Contains(".xyz"));
   CHECK_THROWS_WITH(cgal_wm::write_text_atomically(dir.path.string(), "x"), Catch::Contains("directory"));
   CHECK(dir.entries() == 2);
+}
+
+// Runs `child` in a forked process with the default disposition of SIGTERM and the removal of
+// temporary files installed (Catch2 has handlers of its own), returns the status waitpid() saw.
+template <typename F>
+int in_child_process(F child, double kill_after_seconds = -1.)
+{
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    std::signal(SIGTERM, SIG_DFL);
+    cgal_wm::remove_temporary_files_on_signals();
+    child();
+    ::_exit(0);
+  }
+  if (kill_after_seconds >= 0.) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(kill_after_seconds));
+    ::kill(pid, SIGTERM);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  return status;
+}
+
+TEST_CASE("a termination signal during a write removes its temporary files", "[io][signal]")
+{
+  const Scratch_dir dir;
+  // the signal arrives while the second file is written: the first one's temporary exists
+  const int status = in_child_process([&] {
+    cgal_wm::write_files_atomically({{dir / "a.off", [](std::ostream& os) { os << "mesh"; }},
+                                     {dir / "a.rec", [](std::ostream& os) {
+                                        std::raise(SIGTERM);
+                                        os << "record";
+                                      }}});
+  });
+  CHECK(WIFSIGNALED(status));
+  CHECK(WTERMSIG(status) == SIGTERM); // the process still ends by the signal
+  CHECK(dir.entries() == 0);
+
+  // signals at arbitrary moments of a loop of pair writes: no temporary is ever left, and the
+  // pair in place is always one pair (a signal between the two renames would leave a mesh of
+  // one write beside the record of the previous one)
+  for (double after : {0.01, 0.03, 0.1}) {
+    INFO("signal after " << after << " s");
+    const int looped = in_child_process(
+        [&] {
+          for (unsigned i = 0;; ++i)
+            cgal_wm::write_files_atomically({{dir / "b.off", [i](std::ostream& os) { os << i; }},
+                                             {dir / "b.rec", [i](std::ostream& os) { os << i; }}});
+        },
+        after);
+    CHECK(WIFSIGNALED(looped));
+    CHECK(WTERMSIG(looped) == SIGTERM);
+    const bool both = fs::exists(dir / "b.off") && fs::exists(dir / "b.rec");
+    CHECK(dir.entries() == (both ? 2u : 0u));
+    if (both) CHECK(slurp(dir / "b.off") == slurp(dir / "b.rec"));
+  }
+}
+
+TEST_CASE("polygon soups are written atomically in every format", "[io]")
+{
+  const Scratch_dir dir;
+  const std::vector<Point> points{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const std::vector<std::vector<std::size_t>> triangles{{0, 1, 2}, {0, 1, 3}, {0, 1, 3}}; // an edge of 3 faces
+  for (const std::string ext : {".off", ".obj", ".ply", ".stl", ".ts"}) {
+    INFO(ext);
+    cgal_wm::write_polygon_soup_atomically(dir / ("s" + ext), points, triangles);
+    std::vector<Point> p;
+    std::vector<std::vector<std::size_t>> t;
+    REQUIRE(CGAL::IO::read_polygon_soup(dir / ("s" + ext), p, t));
+    CHECK(t.size() == triangles.size());
+  }
+  CHECK(dir.entries() == 5);
+  CHECK_THROWS_WITH(cgal_wm::write_polygon_soup_atomically(dir / "s.xyz", points, triangles), Catch::Contains(".xyz"));
+  CHECK(dir.entries() == 5);
 }
 
 TEST_CASE("a legal 250-character file name can be written", "[io]")

@@ -39,8 +39,11 @@ struct Output_file {
 /// name works and concurrent runs never share one), is flushed to disk with `fsync()`, and only
 /// when all are complete are they renamed into place, in the order given. On any failure the
 /// temporary files are removed, and so are targets already renamed by this call; files that
-/// existed before are then gone only if they were replaced. A process killed at the wrong
-/// moment can leave a `.cgal_wm-XXXXXX` file, or the first targets renamed and the last not.
+/// existed before are then gone only if they were replaced. The renames run with SIGINT,
+/// SIGTERM, SIGHUP and SIGQUIT blocked, so that with `remove_temporary_files_on_signals()`
+/// such a signal leaves every target or none in place, and no temporary file. A process
+/// killed with SIGKILL (or a crash, or a power cut) can still leave a `.cgal_wm-XXXXXX` file,
+/// or the first targets renamed and the last not.
 /// \pre the targets are distinct files
 /// \throws Io_error naming the file and the system's reason (missing directory, permission,
 ///   full disk, ...).
@@ -62,6 +65,22 @@ inline void write_files_atomically(const std::vector<Output_file>& files)
   }
   tmp.commit();
 }
+
+/// \ingroup cgal_wm_io
+/// Makes SIGINT, SIGTERM, SIGHUP and SIGQUIT remove the temporary files of the
+/// `write_files_atomically()` calls under way, after which the signal ends the process as it
+/// would have without it (same exit status, core dump for SIGQUIT). Only the signals whose
+/// disposition is the default one are taken: an ignored signal stays ignored (`nohup`, a
+/// background job of a shell) and a handler installed before is kept; such a handler can call
+/// `remove_temporary_files()`. Meant to be called once, early in `main()`; calling it again
+/// changes nothing.
+inline void remove_temporary_files_on_signals() { internal::install_temporary_removal(); }
+
+/// \ingroup cgal_wm_io
+/// Removes the temporary files of the `write_files_atomically()` calls under way, leaving the
+/// calls to fail later. Async-signal-safe: for a program's own signal handler, before it ends
+/// the process.
+inline void remove_temporary_files() noexcept { internal::unlink_registered_temporaries(); }
 
 /// \ingroup cgal_wm_io
 /// Writes `tm` to `os` in the format of the file extension `ext` (`.off`, `.obj`, `.ply`,
@@ -101,6 +120,46 @@ void write_mesh_atomically(const std::string& path, const TriangleMesh& tm)
 {
   const std::string ext = internal::file_extension(path);
   write_files_atomically({{path, [&](std::ostream& os) { write_mesh(os, ext, tm); }}});
+}
+
+/// \ingroup cgal_wm_io
+/// Writes the polygon soup `points`, `polygons` (ranges of point indices) to `os` in the format
+/// of the file extension `ext`, as `write_mesh()` does for a mesh.
+/// \throws Io_error for another extension, or if CGAL's writer fails.
+template <typename PointRange, typename PolygonRange>
+void write_polygon_soup(std::ostream& os, const std::string& ext, const PointRange& points, const PolygonRange& polygons)
+{
+  const auto np = CGAL::parameters::stream_precision(17);
+  const std::string e = internal::lower_case(ext);
+  const internal::Silence_cerr quiet;
+  bool ok = false;
+  if (e == ".off") {
+    ok = CGAL::IO::write_OFF(os, points, polygons, np);
+  } else if (e == ".obj") {
+    ok = CGAL::IO::write_OBJ(os, points, polygons, np);
+  } else if (e == ".ply") {
+    CGAL::IO::set_mode(os, CGAL::IO::BINARY);
+    ok = CGAL::IO::write_PLY(os, points, polygons, np);
+  } else if (e == ".stl") {
+    CGAL::IO::set_mode(os, CGAL::IO::BINARY);
+    ok = CGAL::IO::write_STL(os, points, polygons, np);
+  } else if (e == ".ts") {
+    ok = CGAL::IO::write_GOCAD(os, points, polygons, np);
+  } else {
+    throw Io_error("cgal_wm: cannot write a polygon soup as '" + ext + "' (use .off, .obj, .ply, .stl or .ts)");
+  }
+  if (!ok) throw Io_error("cgal_wm: the " + e + " writer failed (" + quiet.first_line() + ")");
+}
+
+/// \ingroup cgal_wm_io
+/// Writes a polygon soup to `path` (format by extension, see `write_polygon_soup()`)
+/// atomically, see `write_files_atomically()`.
+/// \throws Io_error on failure.
+template <typename PointRange, typename PolygonRange>
+void write_polygon_soup_atomically(const std::string& path, const PointRange& points, const PolygonRange& polygons)
+{
+  const std::string ext = internal::file_extension(path);
+  write_files_atomically({{path, [&](std::ostream& os) { write_polygon_soup(os, ext, points, polygons); }}});
 }
 
 /// \ingroup cgal_wm_io

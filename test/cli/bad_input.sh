@@ -140,6 +140,43 @@ if mkdir -p full && mount -t tmpfs -o size=64k tmpfs full 2>/dev/null; then
   umount full
 fi
 rmdir full 2>/dev/null
+# a SIGINT or SIGTERM during embed (or attack) leaves no temporary file and never half a pair:
+# the mesh and its record are both in place and detected, or both absent. Each signal is sent
+# once during the pyramid build and once as soon as the first temporary file exists; `env`
+# restores the default disposition that a shell gives up for SIGINT in a background job.
+"$tool" attack subdivide original.off fine.off --steps 2 >/dev/null
+interrupted() { # SIGNAL WAIT_FOR_TEMPORARY(0|1) COMMAND...: runs COMMAND, sends SIGNAL, prints the status
+  local sig="$1" poll="$2" pid; shift 2
+  env --default-signal=INT "$@" >/dev/null 2>&1 &
+  pid=$!
+  if [[ $poll == 1 ]]; then
+    while kill -0 "$pid" 2>/dev/null && ! compgen -G '.cgal_wm-*' >/dev/null; do :; done
+  else
+    sleep 0.3
+  fi
+  kill -s "$sig" "$pid" 2>/dev/null
+  wait "$pid"
+  echo $?
+}
+for sig in INT TERM; do
+  for poll in 0 1; do
+    rm -f sig.off sig.off.wmrec
+    s=$(interrupted "$sig" "$poll" "$tool" embed fine.off sig.off --key k1 --quiet)
+    what="embed interrupted by SIG$sig $([[ $poll == 1 ]] && echo while writing || echo during the pyramid build)"
+    if [[ -n "$(find . -name '.cgal_wm-*')" ]]; then fail "$what: temporary files left behind"
+    elif [[ -e sig.off && -e sig.off.wmrec ]]; then
+      if [[ $s -ne 0 && $s -lt 128 ]] || ! "$tool" detect fine.off sig.off --key k1 --record sig.off.wmrec >/dev/null 2>&1
+      then fail "$what: status $s, the pair in place is not a valid one"; else passes=$((passes + 1)); fi
+    elif [[ -e sig.off || -e sig.off.wmrec ]]; then fail "$what: half a pair left (status $s)"
+    elif [[ $s -lt 128 ]]; then fail "$what: nothing written but status $s"
+    else passes=$((passes + 1)); fi
+  done
+  rm -f sig.off sig.off.wmrec
+  s=$(interrupted "$sig" 1 "$tool" attack cluster fine.off sig.off)
+  test -z "$(find . -name '.cgal_wm-*')" || fail "attack interrupted by SIG$sig: temporary files left behind (status $s)"
+done
+rm -f fine.off sig.off sig.off.wmrec
+
 if "$tool" --version | grep -q '^cgal_wm [0-9]'; then passes=$((passes + 1)); else fail "--version"; fi
 if "$tool" detect --help | grep -q '(=1e-06)'; then passes=$((passes + 1)); else fail "--max-pfa default shown as 1e-06"; fi
 test "$sums" = "$(cksum original.off marked.off marked.off.wmrec)" || fail "inputs modified"

@@ -3,15 +3,16 @@
 // is split at NUL bytes into arguments after the verb chosen by its first byte. Arguments with
 // a '/' are skipped, and the fuzzer runs in an empty directory, so no mesh is ever found and no
 // file written: what runs is the parsing and checking of options, up to reading the first file.
-// A crash, a sanitizer report, a hang or an exit status other than 0 (--help), 2 or 3 is a finding.
-
-#define CGAL_WM_MAIN cgal_wm_main
-#include "../examples/cgal_wm.cpp"
+// A crash, a sanitizer report, a hang or an exit status other than 0 (--help), 2 or 3 is a
+// finding. Linked with the command's object file (fuzz/CMakeLists.txt).
 
 #include <cstdint>
 #include <cstdlib>
 #include <string>
 #include <vector>
+
+// The command's main(), compiled under this name (fuzz/CMakeLists.txt).
+int cgal_wm_main(int argc, char** argv);
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
 {

@@ -106,6 +106,10 @@ CGAL_WM_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # shellcheck disable=SC2034  # used by the scripts sourcing this file
 CGAL_WM_BUILD_ROOT="$(abs_path "${CGAL_WM_BUILD_DIR:-build}")"
 
+# Parallel build jobs (default: one a core); CGAL translation units need about 1 GiB each.
+# shellcheck disable=SC2034  # used by the scripts sourcing this file
+CGAL_WM_JOBS="${CGAL_WM_JOBS:-$(nproc)}"
+
 # ccache keys on relative paths below the checkout, so that a fresh clone elsewhere (as CI
 # makes) reuses the objects of an earlier build of the same sources.
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$CGAL_WM_ROOT}"

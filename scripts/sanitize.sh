@@ -1,14 +1,19 @@
 #!/usr/bin/env bash
-# The sanitizer and fuzzing step of CI (called by scripts/test.sh after the unit tests):
-#  1. builds the unit tests and the cgal_wm command with GCC's AddressSanitizer and
-#     UndefinedBehaviorSanitizer (-O1, every report fatal) and runs the fast subset of the
-#     unit tests (target cgal_wm_tests_fast: test_io, test_record, test_payload,
-#     test_statistics, test_relaxation, test_pyramid; the long watermark and registration
-#     tests are left to the plain build) and the command's contract tests;
-#  2. builds the libFuzzer targets of fuzz/ with clang and runs each for
-#     CGAL_WM_FUZZ_SECONDS (default 60) seconds on a seed corpus made from the shared meshes
-#     and records; any crash, sanitizer report, leak, timeout (10 s an input) fails the step.
-# Set CGAL_WM_SANITIZE=0 to skip it, CGAL_WM_FUZZ_SECONDS=0 to skip the fuzzing.
+# The sanitizer and fuzzing step of CI (scripts/test.sh runs it after the unit tests unless
+# CGAL_WM_SANITIZE=0). The subset, chosen to fit CI (2 cores, 90 minutes in all):
+#  1. with clang, AddressSanitizer + UndefinedBehaviorSanitizer (-O1, every report fatal, leaks
+#     too): builds the fast subset of the unit tests (target cgal_wm_tests_fast: test_io,
+#     test_record, test_payload, test_statistics, test_relaxation, test_pyramid; the long
+#     watermark, detection and registration tests are left to the plain build), the cgal_wm
+#     command and the three libFuzzer targets of fuzz/ (the command is compiled once, for
+#     itself and fuzz_options);
+#  2. runs the fast unit tests and the command's contract tests (test/cli/cli_test.sh, which
+#     runs test/cli/bad_input.sh) on the sanitized command;
+#  3. runs each fuzz target for CGAL_WM_FUZZ_SECONDS (default 120) seconds on a seed corpus
+#     made from the shared meshes and records (fuzz_mesh: inputs up to 16 KiB); any crash,
+#     sanitizer report, leak or timeout (10 s an input) fails the step.
+# Without clang, the unit tests and the command are built with GCC's sanitizers and the
+# fuzzing is skipped with a warning. CGAL_WM_FUZZ_SECONDS=0 skips the fuzzing.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -19,50 +24,59 @@ if [[ "${CGAL_WM_SANITIZE:-1}" == 0 ]]; then
   log "sanitizers skipped (CGAL_WM_SANITIZE=0)"
   exit 0
 fi
-seconds="${CGAL_WM_FUZZ_SECONDS:-60}"
+seconds="${CGAL_WM_FUZZ_SECONDS:-120}"
 data="$(abs_path "${CGAL_WM_TEST_DATA_DIR:-../shared/data/meshes}")"
 asan="$CGAL_WM_BUILD_ROOT/asan"
-fuzz="$CGAL_WM_BUILD_ROOT/fuzz"
+fuzz="$asan/fuzz"
 # every report is fatal; float-cast-overflow stays recoverable only so that fuzz/ubsan.supp can
 # suppress the one in CGAL's OFF scanner (halt_on_error makes any other one fatal too)
 recover="-fno-sanitize-recover=all -fsanitize-recover=float-cast-overflow"
-san_flags="-fsanitize=address,undefined $recover -fno-omit-frame-pointer"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$CGAL_WM_ROOT/fuzz/ubsan.supp"
 start=$SECONDS
 
-log "building the unit tests and the command with ASan + UBSan in $asan"
-cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=Release -DCGAL_WM_BUILD_BENCHMARKS=OFF \
-  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g -DNDEBUG $san_flags" \
-  -DCMAKE_EXE_LINKER_FLAGS="$san_flags" >/dev/null
-cmake --build "$asan" -j"$(nproc)" --target cgal_wm_tests_fast cgal_wm_cli
+if command -v clang++ >/dev/null 2>&1; then
+  cxx=clang++
+  sanitizers="address,undefined,fuzzer-no-link"
+  targets=(cgal_wm_tests_fast cgal_wm_sanitized fuzz_mesh fuzz_record fuzz_options)
+  tool="$fuzz/cgal_wm"
+  fuzzers=(-DCGAL_WM_BUILD_FUZZERS=ON)
+else
+  warn "clang++ not found: GCC's sanitizers, fuzzing skipped (install clang and libclang-rt-14-dev)"
+  cxx=g++
+  sanitizers="address,undefined"
+  targets=(cgal_wm_tests_fast cgal_wm_cli)
+  tool="$asan/examples/cgal_wm"
+  fuzzers=()
+  seconds=0
+fi
+san_flags="-fsanitize=$sanitizers $recover -fno-omit-frame-pointer"
+log "building the fast unit tests, the command and the fuzz targets with $cxx, ASan + UBSan, in $asan"
+cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=Release -DCGAL_WM_BUILD_BENCHMARKS=OFF "${fuzzers[@]}" \
+  -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g1 -DNDEBUG $san_flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=${sanitizers%,fuzzer-no-link}" >/dev/null
+cmake --build "$asan" -j"$CGAL_WM_JOBS" --target "${targets[@]}"
+log "build: $((SECONDS - start)) s"
+start=$SECONDS
 log "running the sanitized unit tests (subset) and the command's contract tests"
 "$asan/test/cgal_wm_tests_fast"
-bash test/cli/cli_test.sh "$asan/examples/cgal_wm" "$CGAL_WM_ROOT/data/head.off"
-log "sanitizers: $((SECONDS - start)) s"
+bash test/cli/cli_test.sh "$tool" "$CGAL_WM_ROOT/data/head.off"
+log "sanitized tests: $((SECONDS - start)) s"
 
-if [[ "$seconds" == 0 ]] || ! command -v clang++ >/dev/null 2>&1; then
-  [[ "$seconds" == 0 ]] || warn "clang++ not found: fuzzing skipped (install clang and libclang-rt-14-dev)"
+if [[ "$seconds" == 0 ]]; then
   exit 0
 fi
 start=$SECONDS
-mkdir -p "$fuzz"
-cxx=(clang++ -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined $recover
-     -Iinclude -I/usr/include/eigen3 -DCGAL_EIGEN3_ENABLED -DNDEBUG)
-libs=(-lgmp -lmpfr -lboost_program_options)
-for t in mesh record options; do
-  log "building fuzz_$t"
-  "${cxx[@]}" "fuzz/fuzz_$t.cpp" -o "$fuzz/fuzz_$t" "${libs[@]}"
-done
 
-# seed corpora: small meshes made from the shared ones, in every format (first byte = format),
-# records of real embeddings (signed, with a message, and version 1), command lines
+# seed corpora: small meshes (about 45 and 130 vertices, a few KiB) made from the shared ones,
+# in every format (first byte = format), records of real embeddings (signed, with a message,
+# and version 1), command lines
 log "making the seed corpora"
-tool="$asan/examples/cgal_wm"
 seeds="$fuzz/seeds"
 rm -rf "$seeds" && mkdir -p "$seeds/mesh" "$seeds/record" "$seeds/options"
-for m in head fandisk; do
-  "$tool" attack simplify "$data/$m.off" "$seeds/$m.off" --keep 0.05 >/dev/null
+for m in head:0.03 fandisk:0.02; do
+  keep="${m#*:}" m="${m%:*}"
+  "$tool" attack simplify "$data/$m.off" "$seeds/$m.off" --keep "$keep" >/dev/null
   i=0
   for e in off ply obj stl; do
     [[ $e == off ]] || "$tool" attack noise "$seeds/$m.off" "$seeds/$m.$e" --amplitude 0 >/dev/null
@@ -99,7 +113,7 @@ run_fuzzer() { # target, extra libFuzzer options...
   }
   grep -E '^stat::number_of_executed_units|^Done' "$fuzz/fuzz_$t.log" || true
 }
-run_fuzzer mesh -max_len=200000
+run_fuzzer mesh -max_len=16384
 run_fuzzer record
 run_fuzzer options -close_fd_mask=1
 log "fuzzing: $((SECONDS - start)) s"

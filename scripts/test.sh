@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Configure, build and run the unit tests (with CGAL_WM_SANITIZE=1 also again under ASan +
-# UBSan, and fuzz the readers and the command: scripts/sanitize.sh), then check that an
-# installed copy of the library can be consumed through find_package().
+# Configure, build and run the unit tests, run a subset again under ASan + UBSan and fuzz the
+# readers and the command (scripts/sanitize.sh; CGAL_WM_SANITIZE=0 skips that step), then check
+# that an installed copy of the library can be consumed through find_package().
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -28,20 +28,21 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
 
 step="build"
 log "building"
-cmake --build "$build" -j"$(nproc)"
+cmake --build "$build" -j"$CGAL_WM_JOBS"
 
 step="unit tests"
 log "running unit tests"
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
 
-# The sanitizer and fuzzing step is opt-in (CGAL_WM_SANITIZE=1) until it has run clean end to
-# end on the whole merged tree; `bash scripts/sanitize.sh` runs it on its own.
-if [[ "${CGAL_WM_SANITIZE:-0}" == 1 ]]; then
+# The sanitizer and fuzzing step (scripts/sanitize.sh: ASan + UBSan on the fast unit tests and
+# the command's contract tests, then each fuzz target for CGAL_WM_FUZZ_SECONDS); about 25
+# minutes of CI's 90 on 2 cores. CGAL_WM_SANITIZE=0 skips it.
+if [[ "${CGAL_WM_SANITIZE:-1}" != 0 ]]; then
   step="sanitizers and fuzzing"
   log "sanitizer and fuzzing step (scripts/sanitize.sh)"
   bash scripts/sanitize.sh
 else
-  log "sanitizer and fuzzing step skipped (set CGAL_WM_SANITIZE=1, or run scripts/sanitize.sh)"
+  log "sanitizer and fuzzing step skipped (CGAL_WM_SANITIZE=0)"
 fi
 
 step="install"

@@ -54,6 +54,10 @@ target_compile_definitions(cgal_wm_tests_fast PRIVATE
   CGAL_WM_TEST_DATA_DIR="${CGAL_WM_TEST_DATA_DIR}"
   CGAL_WM_DATA_DIR="${CGAL_WM_DATA_DIR}")
 
+# The libFuzzer targets and the sanitized command (scripts/sanitize.sh, clang only).
+if(CGAL_WM_BUILD_FUZZERS)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/fuzz ${PROJECT_BINARY_DIR}/fuzz)
+endif()
 
 # The contract of the cgal_wm command (exit statuses, refusals, JSON keys).
 if(CGAL_WM_BUILD_EXAMPLES)

@@ -93,19 +93,30 @@ TEST_CASE("an output set is written completely or not at all", "[io]")
 }
 
 // Runs `child` in a forked process with the default disposition of SIGTERM and the removal of
-// temporary files installed (Catch2 has handlers of its own), returns the status waitpid() saw.
+// temporary files installed (Catch2 has handlers of its own), optionally sends it SIGTERM
+// `kill_after_seconds` after it has started `child`, and returns the status waitpid() saw.
 template <typename F>
 int in_child_process(F child, double kill_after_seconds = -1.)
 {
+  int ready[2];
+  REQUIRE(::pipe(ready) == 0);
   const pid_t pid = ::fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
     std::signal(SIGTERM, SIG_DFL);
     cgal_wm::remove_temporary_files_on_signals();
+    ::close(ready[0]);
+    const char go = 1;
+    if (::write(ready[1], &go, 1) != 1) ::_exit(1);
+    ::close(ready[1]);
     child();
     ::_exit(0);
   }
-  if (kill_after_seconds >= 0.) {
+  ::close(ready[1]);
+  char go = 0;
+  const bool started = ::read(ready[0], &go, 1) == 1;
+  ::close(ready[0]);
+  if (started && kill_after_seconds >= 0.) {
     std::this_thread::sleep_for(std::chrono::duration<double>(kill_after_seconds));
     ::kill(pid, SIGTERM);
   }
@@ -209,6 +220,11 @@ TEST_CASE("unreadable mesh files get one clear error, not a crash or CGAL's mess
                                       "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
                                       "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n";
   std::ofstream(dir / "index.off") << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n";
+  // found by fuzz_mesh: a vertex coordinate of an integer type made CGAL's PLY reader call
+  // through a null pointer
+  std::ofstream(dir / "uint16.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                       "property uint16 y\nproperty float z\nelement face 1\n"
+                                       "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   std::ostringstream captured;
   auto* old = std::cerr.rdbuf(captured.rdbuf());
   const auto t0 = std::chrono::steady_clock::now();
@@ -218,6 +234,7 @@ TEST_CASE("unreadable mesh files get one clear error, not a crash or CGAL's mess
   CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "mesh.txt", m), Catch::Contains("unknown extension"));
   CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "index.ply", m), Catch::Contains("vertex index 7"));
   CHECK_THROWS_AS(cgal_wm::read_triangle_mesh(dir / "index.off", m), cgal_wm::Invalid_mesh_error);
+  CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "uint16.ply", m), Catch::Contains("'y' of type uint16"));
   std::cerr.rdbuf(old);
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.);
   CHECK(captured.str().empty());

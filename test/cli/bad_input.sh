@@ -45,6 +45,8 @@ printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty floa
 printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -3.59\n' >negative_index.off
 # found by fuzz_mesh: a PLY property before any element (an empty vector's back() in CGAL's reader)
 printf 'ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\nend_header\n0\n' >property_first.ply
+# found by fuzz_mesh: a vertex coordinate of an integer type (a null pointer in CGAL's reader)
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty uint16 y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n' >uint16.ply
 "$tool" attack noise original.off nan.ply --amplitude 0 >/dev/null
 header=$(($(grep -boa end_header nan.ply | cut -d: -f1) + 11))
 nan_at() { printf '\x00\x00\x00\x00\x00\x00\xf8\x7f' | dd of="$1" bs=1 seek=$((header + 24 * $2)) conv=notrunc status=none; }
@@ -61,7 +63,7 @@ sed 's/^marked .*/marked many/' marked.off.wmrec >word.wmrec
 sums="$(cksum original.off marked.off marked.off.wmrec)"
 
 E=("$tool" embed original.off out.off --key k1 --quiet)
-for m in big.off tiny.off collinear.off identical.off nan.ply huge.off zeroedge.off index.ply negative_index.off property_first.ply adir missing.off; do
+for m in big.off tiny.off collinear.off identical.off nan.ply huge.off zeroedge.off index.ply negative_index.off property_first.ply uint16.ply adir missing.off; do
   refused "embed $m" "$tool" embed "$m" out.off --key k1 --quiet
 done
 for o in "--strength inf" "--strength 1e308" "--strength 0" "--strength -1" "--rms inf" "--rms nan" "--rms 0" \
@@ -82,9 +84,9 @@ refused "output is the original through .." "$tool" embed original.off adir/../o
 ln -s original.off link.off
 refused "output is a link to the original" "$tool" embed original.off link.off --key k1
 refused "record in a missing directory (no mesh left)" "${E[@]}" --record nodir/out.rec
-refused "output in a missing directory" "$tool" embed original.off nodir/out.off --key k1
-refused "output with an unknown extension" "$tool" embed original.off out.xyz --key k1
-refused "output is a directory" "$tool" embed original.off adir --key k1 --record r.rec
+refused "output in a missing directory" "$tool" embed original.off nodir/out.off --key k1 --quiet
+refused "output with an unknown extension" "$tool" embed original.off out.xyz --key k1 --quiet
+refused "output is a directory" "$tool" embed original.off adir --key k1 --record r.rec --quiet
 
 D=("$tool" detect original.off marked.off --key k1)
 for r in edited.wmrec junk.wmrec extra.wmrec word.wmrec adir norecord.wmrec original.off; do
@@ -135,22 +137,23 @@ if "$tool" detect original.off same.off --key ka --record same.off.wmrec >/dev/n
 else fail "concurrent embeds left a mesh and a record of different runs"; fi
 # a full disk (only where a small tmpfs can be mounted)
 if mkdir -p full && mount -t tmpfs -o size=64k tmpfs full 2>/dev/null; then
-  refused "embed onto a full disk" "${E[@]::2}" original.off full/out.off --key k1
+  refused "embed onto a full disk" "${E[@]::2}" original.off full/out.off --key k1 --quiet
   test -z "$(ls -A full)" || fail "full disk: files left behind"
   umount full
 fi
 rmdir full 2>/dev/null
 # a SIGINT or SIGTERM during embed (or attack) leaves no temporary file and never half a pair:
 # the mesh and its record are both in place and detected, or both absent. Each signal is sent
-# once during the pyramid build and once as soon as the first temporary file exists; `env`
-# restores the default disposition that a shell gives up for SIGINT in a background job.
-"$tool" attack subdivide original.off fine.off --steps 2 >/dev/null
+# to an embed of the model once subdivided, 0.3 s after the start and as soon as the first
+# temporary file exists; `env` restores the default disposition of SIGINT, which a shell
+# ignores in its background jobs.
+"$tool" attack subdivide original.off fine.off >/dev/null
 interrupted() { # SIGNAL WAIT_FOR_TEMPORARY(0|1) COMMAND...: runs COMMAND, sends SIGNAL, prints the status
   local sig="$1" poll="$2" pid; shift 2
   env --default-signal=INT "$@" >/dev/null 2>&1 &
   pid=$!
   if [[ $poll == 1 ]]; then
-    while kill -0 "$pid" 2>/dev/null && ! compgen -G '.cgal_wm-*' >/dev/null; do :; done
+    while kill -0 "$pid" 2>/dev/null && ! compgen -G '.cgal_wm-*' >/dev/null; do sleep 0.002; done
   else
     sleep 0.3
   fi
@@ -162,7 +165,7 @@ for sig in INT TERM; do
   for poll in 0 1; do
     rm -f sig.off sig.off.wmrec
     s=$(interrupted "$sig" "$poll" "$tool" embed fine.off sig.off --key k1 --quiet)
-    what="embed interrupted by SIG$sig $([[ $poll == 1 ]] && echo while writing || echo during the pyramid build)"
+    what="embed interrupted by SIG$sig $([[ $poll == 1 ]] && echo once writing || echo after 0.3 s)"
     if [[ -n "$(find . -name '.cgal_wm-*')" ]]; then fail "$what: temporary files left behind"
     elif [[ -e sig.off && -e sig.off.wmrec ]]; then
       if [[ $s -ne 0 && $s -lt 128 ]] || ! "$tool" detect fine.off sig.off --key k1 --record sig.off.wmrec >/dev/null 2>&1

@@ -242,7 +242,8 @@ inline void install_temporary_removal()
 
 // The element counts an OFF or PLY header announces (0, 0 when there is no such header or it
 // cannot be parsed here; CGAL's reader then judges the file). Throws Invalid_mesh_error for a
-// PLY header that CGAL's reader would mishandle.
+// PLY header that CGAL's reader would mishandle (a property before any element, a vertex
+// coordinate that is neither float nor double).
 inline void header_counts(const std::string& path, const std::string& ext, std::uint64_t& nv, std::uint64_t& nf)
 {
   nv = nf = 0;
@@ -261,6 +262,7 @@ inline void header_counts(const std::string& path, const std::string& ext, std::
     if (!next(tok) || !parse_unsigned(tok, nf)) return nv = nf = 0, void();
   } else if (ext == ".ply") {
     bool element = false;
+    std::string current; // the element the properties belong to
     for (int i = 0; i < 1000 && std::getline(in, line) && line.rfind("end_header", 0) != 0; ++i) {
       std::istringstream ls(line);
       std::string kw, what, count;
@@ -269,8 +271,16 @@ inline void header_counts(const std::string& path, const std::string& ext, std::
       // CGAL's PLY reader appends a property to the last element without checking there is one
       if (kw == "property" && !element)
         throw Invalid_mesh_error("cgal_wm: '" + path + "' has a PLY property before any element");
-      if (kw == "element") element = true;
+      // ... and reads a vertex coordinate of another type than float or double through a null
+      // pointer (found by fuzz_mesh)
+      std::string type, name;
+      if (kw == "property" && current == "vertex" && (ls >> type >> name) && (name == "x" || name == "y" || name == "z") &&
+          type != "float" && type != "float32" && type != "double" && type != "float64")
+        throw Invalid_mesh_error("cgal_wm: '" + path + "' has a PLY vertex coordinate '" + name + "' of type " + type +
+                                 " (only float and double are read)");
+      if (kw == "element") element = true, current.clear();
       if (kw == "element" && (ls >> what >> count) && parse_unsigned(count, n)) {
+        current = what;
         if (what == "vertex") nv = n;
         if (what == "face") nf = n;
       }

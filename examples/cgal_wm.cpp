@@ -169,7 +169,11 @@ po::variables_map parse(const std::string& verb, const std::vector<std::string>&
     }
     po::notify(vm);
   } catch (const po::error& e) {
-    throw Usage_error(verb + ": " + e.what() + " (see cgal_wm " + verb + " --help)");
+    // Boost's what() loops forever substituting its placeholders (%option%, %original_token%,
+    // ...) when an argument holds one (found by fuzz_options): then name no argument.
+    const bool placeholder = std::any_of(args.begin(), args.end(), [](const std::string& a) { return a.find('%') != std::string::npos; });
+    throw Usage_error(verb + ": " + (placeholder ? std::string("invalid arguments") : std::string(e.what())) +
+                      " (see cgal_wm " + verb + " --help)");
   }
   return vm;
 }

@@ -99,6 +99,8 @@ refused "detect with another key" "$tool" detect original.off marked.off --key o
 refused "detect a NaN original" "$tool" detect nan.ply marked.off --key k1 --record marked.off.wmrec
 refused "unknown verb" "$tool" frobnicate
 refused "unknown option" "$tool" info original.off --frob
+# found by fuzz_options: Boost's error message looped forever on an argument holding its placeholder
+refused "an option named like a placeholder" "$tool" embed original.off out.off --key k1 -%original_token%
 refused "info of a directory" "$tool" info adir
 refused "info of a huge header" "$tool" info huge.off
 

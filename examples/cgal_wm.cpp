@@ -170,7 +170,11 @@ po::variables_map parse(const std::string& verb, const std::vector<std::string>&
     }
     po::notify(vm);
   } catch (const po::error& e) {
-    throw Usage_error(verb + ": " + e.what() + " (see cgal_wm " + verb + " --help)");
+    // Boost's what() loops forever substituting its placeholders (%option%, %original_token%,
+    // ...) when an argument holds one (found by fuzz_options): then name no argument.
+    const bool placeholder = std::any_of(args.begin(), args.end(), [](const std::string& a) { return a.find('%') != std::string::npos; });
+    throw Usage_error(verb + ": " + (placeholder ? std::string("invalid arguments") : std::string(e.what())) +
+                      " (see cgal_wm " + verb + " --help)");
   }
   return vm;
 }
@@ -519,6 +523,8 @@ int cmd_info(const std::vector<std::string>& args)
 
 int CGAL_WM_MAIN(int argc, char** argv)
 {
+  // SIGINT, SIGTERM, SIGHUP and SIGQUIT remove the temporary files of an output being written
+  cgal_wm::remove_temporary_files_on_signals();
   const std::string top = "usage: cgal_wm VERB ...\n"
                           "  embed   ORIGINAL OUTPUT --key-file FILE [...]   mark a copy\n"
                           "  detect  ORIGINAL SUSPECT --key-file FILE --record FILE [...]   test a copy (exit 0 = detected)\n"

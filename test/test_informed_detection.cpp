@@ -5,6 +5,7 @@
 #include "test_util.h"
 
 #include <cgal_wm/attacks.h>
+#include <cgal_wm/copy_alignment.h>
 #include <cgal_wm/informed_detection.h>
 #include <cgal_wm/relaxation.h>
 #include <cgal_wm/watermark.h>
@@ -280,4 +281,38 @@ TEST_CASE("informed detection finds marks the sign test loses (noise, Laplacian,
       CHECK((r.message_valid ? r.message == "ACME" : r.message.empty()));
     }
   }
+}
+
+TEST_CASE("a smoothed copy that registration rescaled is read through a refitted similarity",
+          "[informed][registration]")
+{
+  // head has a border, which uniform smoothing pulls in furthest; registration's trimmed
+  // similarity fit leaves those vertices out and scales the shrunk copy back up, so the
+  // registered copy is no longer H(O) for any filter H of the family
+  const Mesh m = test::load("head");
+  REQUIRE_FALSE(CGAL::is_closed(m));
+  const cgal_wm::Watermark_embedder<K> e(m);
+  const auto marked = e.embed("owner");
+  const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
+  Mesh lap = with_positions(m, marked.positions);
+  cgal_wm::laplacian_smooth(lap, 0.5, 15);
+  const auto aligned = cgal_wm::align_copy(e.pyramid(), m, lap, marked.record.diagonal);
+  REQUIRE(aligned.registered);
+  INFO("registration scale " << aligned.transform.scale);
+  CHECK(std::abs(aligned.transform.scale - 1.) > 1e-3);
+  const auto r = cgal_wm::detect_informed(ref, aligned.positions, "owner");
+  INFO("informed z " << r.z << " p " << r.p_value << " (" << r.filter.description() << "), fitted scale "
+                     << cgal_wm::observe_informed(ref, aligned.positions).similarity.scale);
+  CHECK(r.detected);
+  // the refitted similarity finds the attacker's filter, as on the unregistered copy
+  CHECK(r.filter.family == cgal_wm::Linear_filter::laplacian);
+  CHECK(r.filter.lambda == 0.5);
+  CHECK(r.filter.steps == 15);
+  CHECK(cgal_wm::detect_informed(ref, positions_of(lap), "owner").filter.steps == 15);
+  CHECK_FALSE(cgal_wm::detect_informed(ref, aligned.positions, "someone else").detected);
+  // the same, with a similarity of the attacker's on top
+  Mesh moved = lap;
+  cgal_wm::apply_similarity(moved, cgal_wm::random_similarity(5, 2., 0.5, 2.));
+  const auto moved_aligned = cgal_wm::align_copy(e.pyramid(), m, moved, marked.record.diagonal);
+  CHECK(cgal_wm::detect_informed(ref, moved_aligned.positions, "owner").detected);
 }

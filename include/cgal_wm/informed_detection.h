@@ -12,14 +12,15 @@
 /// coarse offsets the embedding's linear model gives for a unit goal (the closed loop's
 /// regularised Gauss-Newton map; a single unit offset for an open-loop record). For a suspect
 /// S in the original's connectivity the detector picks a linear filter H from a small family
-/// (identity, uniform Laplacian, Taubin) that brings H(O) closest to S. Writing the mark of one
-/// coordinate as `sum_i delta_i B_i` (B_i the response to a unit coarse offset of marked vertex
-/// i), it estimates the offsets from `S - H(O)` by ridge least squares against the filtered
+/// (identity, uniform Laplacian, Taubin) and a similarity G that bring G(H(O)) closest to S (G
+/// undoes what registration did to a shrunk copy). Writing the mark of one coordinate as
+/// `sum_i delta_i B_i` (B_i the response to a unit coarse offset of marked vertex i), it
+/// estimates the offsets from `G^-1(S) - H(O)` by ridge least squares against the filtered
 /// fields `H(B_i)` over present vertices, maps them through the closed loop's response J to
 /// estimates `e_k` of the re-analysed offsets the embedding drove to `a_k w_k` (what the sign
 /// test reads), and weighs each by `a_k / var(e_k)` (its white-noise variance): `y_k`, and
 /// `T = sum_k w_k y_k`. (`Informed_reference::goal_to_offset()` is the embedding's linear model
-/// of the whole mark, `D = sum_k w_k a_k sum_i G_ik B_i`.) H and the y_k depend on the original,
+/// of the whole mark, `D = sum_k w_k a_k sum_i G_ik B_i`.) H, G and the y_k depend on the original,
 /// the record and the suspect only, never on the key's signs, so when S does not
 /// carry these signs they are fair coins conditional on y and
 /// `P(T >= t | y)` is the tail of a weighted Rademacher sum, bounded by
@@ -31,6 +32,7 @@
 #include <cgal_wm/pyramid.h>
 #include <cgal_wm/random.h>
 #include <cgal_wm/record.h>
+#include <cgal_wm/similarity.h>
 #include <cgal_wm/statistics.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -60,6 +62,10 @@ struct Informed_detection_options {
   double taubin_mu = -0.53;   ///< default -0.53
   /// Steps tried per family: 1 to `max_steps`. Default 60; 0 keeps the identity only.
   unsigned max_steps = 60;
+  /// Fit each filter together with a similarity G (G(H(O)) closest to S), and read the mark
+  /// from G^-1(S) - H(O): registration fits a smoothed copy to the original by a similarity
+  /// that makes up for the shrinkage, which no filter of the family undoes. Default true.
+  bool similarity = true;
   /// Decision: detected when the p-value is at most this. Default 1e-6.
   double max_false_positive_rate = 1e-6;
 };
@@ -81,7 +87,7 @@ struct Informed_detection_result {
   /// y_k / max |y_k|, in record order: the soft values fed to the message decoder.
   std::vector<double> soft;
   Linear_filter filter;                  ///< the chosen H
-  /// RMS of |S - H(O)| over present vertices, relative to the record's diagonal.
+  /// RMS of |G^-1(S) - H(O)| over present vertices, relative to the record's diagonal.
   double residual_rms = 0.;
   bool has_message = false;              ///< the record carries a text
   bool message_valid = false;            ///< it was decoded from `soft` and its CRC matched
@@ -193,32 +199,13 @@ private:
 
 namespace internal {
 
-// The member H of the family with the least sum over present vertices of |S - H(O)|^2;
-// returns H and that sum. Cost: (families) x max_steps filter steps on 3 channels.
-inline std::pair<Linear_filter, double> choose_filter(const Vertex_adjacency& adj, const std::vector<double>& O,
-                                                      const std::vector<double>& S, const std::vector<char>& present,
-                                                      const Informed_detection_options& o)
+// The filters of the family searched (without the identity, which is always tried).
+inline std::vector<Linear_filter> filter_family(const Informed_detection_options& o)
 {
-  auto cost = [&](const std::vector<double>& X) {
-    double s = 0.;
-    for (std::size_t i = 0; i < present.size(); ++i)
-      if (present[i])
-        for (std::size_t c = 0; c < 3; ++c) s += (S[3 * i + c] - X[3 * i + c]) * (S[3 * i + c] - X[3 * i + c]);
-    return s;
-  };
-  std::pair<Linear_filter, double> best{Linear_filter(), cost(O)};
   std::vector<Linear_filter> families;
   for (double l : o.laplacian_lambdas) families.push_back({Linear_filter::laplacian, l, 0., 1});
   if (o.taubin) families.push_back({Linear_filter::taubin, o.taubin_lambda, o.taubin_mu, 1});
-  for (Linear_filter f : families) {
-    std::vector<double> X = O;
-    for (unsigned k = 1; k <= o.max_steps; ++k) {
-      apply_linear_filter(adj, f, X, 3); // one more step
-      const double c = cost(X);
-      if (c < best.second) best = {Linear_filter{f.family, f.lambda, f.mu, k}, c};
-    }
-  }
-  return best;
+  return families;
 }
 
 } // namespace internal
@@ -250,7 +237,8 @@ Eigen::MatrixXd filtered_gram(const Informed_reference<Kernel>& ref, const Linea
 struct Informed_observation {
   std::vector<double> y;      ///< y_k (file documentation), record order; 0 when its vertex is missing
   Linear_filter filter;       ///< the chosen H
-  double residual_rms = 0.;   ///< RMS of |S - H(O)| over present vertices / the record's diagonal
+  Similarity similarity;      ///< the G fitted with it (identity unless `similarity` is on)
+  double residual_rms = 0.;   ///< RMS of |G^-1(S) - H(O)| over present vertices / the record's diagonal
 };
 
 /// \ingroup cgal_wm_informed
@@ -261,7 +249,7 @@ struct Informed_observation {
 /// erased (y_k = 0), as in the sign test.
 ///
 /// Cost: the filter search, (families x `max_steps`) uniform Laplacian steps on 3 channels
-/// (5 x 60 sweeps over the 1-rings by default); the chosen filter applied to the M marked
+/// (5 x 60 sweeps over the 1-rings by default) and as many O(N) similarity fits; the chosen filter applied to the M marked
 /// vertices' responses (M channels) and its transpose to the residual (3); an M x M Gram
 /// matrix (M^2 N) and its factorisation; nothing is synthesised.
 /// \throws Mismatch_error if `suspect` (or `missing`) does not have one entry per vertex.
@@ -284,15 +272,21 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
     if ((missing && (*missing)[i]) || !std::isfinite(S[3 * i] + S[3 * i + 1] + S[3 * i + 2])) present[i] = 0;
   }
   Informed_observation out;
-  const auto [H, cost] = internal::choose_filter(ref.adjacency(), ref.original(), S, present, o);
+  const internal::Filter_fit fit = internal::choose_filter(ref.adjacency(), ref.original(), S, present,
+                                                           internal::filter_family(o), o.max_steps, o.similarity);
+  const Linear_filter& H = fit.filter;
   out.filter = H;
+  out.similarity = fit.similarity;
   const auto kept = std::size_t(std::count(present.begin(), present.end(), char(1)));
-  out.residual_rms = std::sqrt(cost / double(std::max<std::size_t>(1, kept))) / rec.diagonal;
-  // <m (S - H(O)), H(B_i)> = <H^T (m (S - H(O))), B_i>
+  out.residual_rms = std::sqrt(fit.cost / double(std::max<std::size_t>(1, kept))) / fit.similarity.scale / rec.diagonal;
+  // <m (G^-1(S) - H(O)), H(B_i)> = <H^T (m (G^-1(S) - H(O))), B_i>
+  const Similarity back = fit.similarity.inverse();
   std::vector<double> res = ref.original();
   internal::apply_linear_filter(ref.adjacency(), H, res, 3);
-  for (std::size_t i = 0; i < N; ++i)
-    for (int c = 0; c < 3; ++c) res[3 * i + c] = present[i] ? S[3 * i + c] - res[3 * i + c] : 0.;
+  for (std::size_t i = 0; i < N; ++i) {
+    const Eigen::Vector3d s = present[i] ? back(Eigen::Vector3d(S[3 * i], S[3 * i + 1], S[3 * i + 2])) : Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) res[3 * i + c] = present[i] ? s[c] - res[3 * i + c] : 0.;
+  }
   internal::apply_linear_filter(ref.adjacency(), H, res, 3, true);
   // the mark of coordinate c is sum_i delta_ic B_i: least squares (ridge) estimates of the
   // coarse offsets from the filtered fields, then of the re-analysed offsets e = J delta that

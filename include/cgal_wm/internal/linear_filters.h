@@ -5,13 +5,18 @@
 // Linear smoothing filters on a fixed connectivity, applied to multi-channel scalar signals
 // (`channels` doubles per vertex, vertex-major), and their transposes. The informed detector
 // estimates an attacker's low-pass filter from this family and correlates against equally
-// filtered references (informed_detection.h).
+// filtered references (informed_detection.h). The filter is fitted together with a similarity,
+// because a smoothed copy that was registered (fitted to the original by a similarity) is no
+// longer H(O): registration has scaled, turned and moved it to make up for the shrinkage.
 
 #include <cgal_wm/internal/indexed_mesh.h>
+#include <cgal_wm/similarity.h>
 
 #include <algorithm>
 #include <cstddef>
+#include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cgal_wm {
@@ -115,6 +120,61 @@ inline void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter
       umbrella_step(adj, transposed ? f.lambda : f.mu, x, channels, transposed, tmp);
     }
   }
+}
+
+// A filter of the family and the similarity that goes with it: G(H(O)) is the closest such
+// image of the original O to the suspect S over the present vertices; `cost` is the sum of
+// |S - G(H(O))|^2 there. G is the identity when no similarity is fitted.
+struct Filter_fit {
+  Linear_filter filter;
+  Similarity similarity;
+  double cost = 0.;
+};
+
+// The least-squares similarity from X onto S over present vertices (the identity when
+// `similarity` is false, fewer than 3 vertices are present or it fits as well) and the cost
+// it leaves.
+inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, const std::vector<double>& S,
+                                               const std::vector<char>& present, bool similarity)
+{
+  std::vector<Eigen::Vector3d> xs, ys;
+  for (std::size_t i = 0; i < present.size(); ++i)
+    if (present[i]) {
+      xs.emplace_back(X[3 * i], X[3 * i + 1], X[3 * i + 2]);
+      ys.emplace_back(S[3 * i], S[3 * i + 1], S[3 * i + 2]);
+    }
+  auto cost_of = [&](const Similarity& g) {
+    double c = 0.;
+    for (std::size_t i = 0; i < xs.size(); ++i) c += (ys[i] - g(xs[i])).squaredNorm();
+    return c;
+  };
+  std::pair<Similarity, double> best{Similarity(), cost_of(Similarity())};
+  if (similarity && xs.size() >= 3) {
+    const Similarity g = fit_similarity(xs, ys, std::numeric_limits<double>::min());
+    const double c = cost_of(g);
+    if (c < best.second) best = {g, c}; // rounding may leave the identity ahead (S = X)
+  }
+  return best;
+}
+
+// The fit of least cost among the identity and 1 to `max_steps` steps of each of `families`
+// (each given with `steps` 1). Cost: |families| x max_steps filter steps on 3 channels and as
+// many similarity fits (O(N) each).
+inline Filter_fit choose_filter(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
+                                const std::vector<char>& present, const std::vector<Linear_filter>& families,
+                                unsigned max_steps, bool similarity)
+{
+  auto [g0, c0] = fit_frame(O, S, present, similarity);
+  Filter_fit best{Linear_filter(), g0, c0};
+  for (const Linear_filter& f : families) {
+    std::vector<double> X = O;
+    for (unsigned k = 1; k <= max_steps; ++k) {
+      apply_linear_filter(adj, f, X, 3); // one more step
+      auto [g, c] = fit_frame(X, S, present, similarity);
+      if (c < best.cost) best = {Linear_filter{f.family, f.lambda, f.mu, k}, g, c};
+    }
+  }
+  return best;
 }
 
 } // namespace internal

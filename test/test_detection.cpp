@@ -259,3 +259,69 @@ TEST_CASE("the detector decides on the sign test, the informed detector or both 
   CHECK(cgal_wm::statistic_from_name("combined") == cgal_wm::Detection_statistic::combined);
   CHECK_THROWS_AS(cgal_wm::statistic_from_name("median"), cgal_wm::Error);
 }
+
+TEST_CASE("the informed and combined p-values keep their promise on unmarked attacked copies (2,000 keys each)",
+          "[detection][calibration]")
+{
+  // Each copy goes through copy detection's own alignment (registration of the shrunk or moved
+  // copies, resampling of the subdivided one); the key-independent parts (alignment, extracted
+  // bits, informed observation) are computed once and only the decisions are repeated. For a
+  // valid p-value the rate of p <= a is at most a; the bounds are a plus four binomial
+  // standard deviations of 2,000 keys.
+  const std::size_t trials = 2000;
+  for (const std::string name : {"head", "elephant"}) {
+    const Mesh m = test::load(name);
+    const cgal_wm::Watermark_embedder<K> e(m);
+    const auto marked = e.embed("owner");
+    const cgal_wm::Watermark_detector<K> det(e, marked.record);
+    const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
+    std::vector<std::pair<std::string, Mesh>> copies;
+    auto add = [&](const std::string& what, Mesh c, auto attack) {
+      attack(c);
+      copies.emplace_back(what, std::move(c));
+    };
+    add("noise 0.45%", m, [](Mesh& c) { cgal_wm::add_uniform_noise(c, 0.0045, 31); });
+    add("laplacian 0.5 x 15", m, [](Mesh& c) { cgal_wm::laplacian_smooth(c, 0.5, 15); });
+    add("laplacian 0.5 x 15, moved", m, [](Mesh& c) {
+      cgal_wm::laplacian_smooth(c, 0.5, 15);
+      cgal_wm::apply_similarity(c, cgal_wm::random_similarity(32, 2., 0.5, 2.));
+    });
+    add("taubin 30", m, [](Mesh& c) { cgal_wm::taubin_smooth(c, 30); });
+    add("7-bit quantization", m, [](Mesh& c) { cgal_wm::quantize_coordinates(c, 7); });
+    add("loop subdivision", m, [](Mesh& c) { cgal_wm::subdivide(c, cgal_wm::Subdivision_scheme::loop); });
+    add("marked, laplacian 0.5 x 15, other keys", with_positions(m, marked.positions),
+        [](Mesh& c) { cgal_wm::laplacian_smooth(c, 0.5, 15); });
+    for (const auto& [what, copy] : copies) {
+      const auto a = cgal_wm::align_copy(e.pyramid(), m, copy, marked.record.diagonal);
+      const auto* missing = a.missing.empty() ? nullptr : &a.missing;
+      const auto extracted = det.detect(a.positions, "any key", 1e-6, missing).extracted;
+      const auto obs = cgal_wm::observe_informed(ref, a.positions, missing);
+      std::size_t informed_low = 0, combined_low = 0, combined_tenth = 0;
+      double smallest = 1.;
+      cgal_wm::Keyed_generator g(std::uint64_t(4242));
+      for (std::size_t t = 0; t < trials; ++t) {
+        const std::string key = "k" + std::to_string(g.next());
+        const double pi = cgal_wm::decide_informed(marked.record, obs, key).p_value;
+        const double pc = cgal_wm::combined_p_value(cgal_wm::decide_watermark(extracted, marked.record, key).p_value, pi);
+        informed_low += pi <= 0.01;
+        combined_low += pc <= 0.01;
+        combined_tenth += pc <= 0.1;
+        smallest = std::min(smallest, pc);
+      }
+      const double n = double(trials);
+      INFO(name << ", " << what << " (registered " << a.registered << ", resampled " << a.resampled << ", filter "
+                << obs.filter.description() << "): rate of p <= 0.01 informed " << double(informed_low) / n
+                << ", combined " << double(combined_low) / n << "; of combined p <= 0.1 " << double(combined_tenth) / n
+                << "; smallest combined p " << smallest);
+      CHECK(double(informed_low) / n <= 0.01 + 4. * std::sqrt(0.01 * 0.99 / n));
+      CHECK(double(combined_low) / n <= 0.01 + 4. * std::sqrt(0.01 * 0.99 / n));
+      CHECK(double(combined_tenth) / n <= 0.1 + 4. * std::sqrt(0.1 * 0.9 / n));
+      CHECK(smallest > 1e-6); // no key accused: 2,000 keys make p <= 1e-6 a 0.2% event at most
+    }
+    // the detector decides on the same combined p-value
+    cgal_wm::Watermark_detector<K> both(e, marked.record);
+    both.set_statistic(cgal_wm::Detection_statistic::combined);
+    const auto d = both.detect_copy(copies.back().second, "someone else");
+    CHECK(d.p_value == cgal_wm::combined_p_value(d.sign_p_value, d.informed_p_value));
+  }
+}

@@ -48,6 +48,15 @@ enum class Detection_statistic {
 };
 
 /// \ingroup cgal_wm_watermark
+/// The p-value of Detection_statistic::combined: `min(1, 2 min(p_sign, p_informed))`. When
+/// both arguments are valid p-values (P(p <= a) <= a under the null) so is the result, by the
+/// union bound, whatever their dependence.
+inline double combined_p_value(double p_sign, double p_informed)
+{
+  return std::min(1., 2. * std::min(p_sign, p_informed));
+}
+
+/// \ingroup cgal_wm_watermark
 /// The name of `s` ("sign", "informed", "combined").
 inline const char* statistic_name(Detection_statistic s)
 {
@@ -302,8 +311,7 @@ private:
     d.informed_p_value = inf.p_value;
     d.informed_z = inf.z;
     d.informed_filter = inf.filter.description();
-    d.p_value = statistic_ == Detection_statistic::informed ? inf.p_value
-                                                             : std::min(1., 2. * std::min(d.sign_p_value, inf.p_value));
+    d.p_value = statistic_ == Detection_statistic::informed ? inf.p_value : combined_p_value(d.sign_p_value, inf.p_value);
     d.detected = d.p_value <= pfa;
     if (d.has_message && !d.message_valid && inf.message_valid) {
       d.message_valid = true;

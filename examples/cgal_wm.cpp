@@ -407,9 +407,9 @@ int cmd_detect(const std::vector<std::string>& args)
       "max-pfa", po::value<std::string>()->default_value("1e-06"), "false-positive rate of the decision, in (0, 1)")(
       "no-registration", "do not register the suspect onto the original")(
       "no-resampling", "do not resample a suspect whose connectivity differs (it is then refused)")(
-      "statistic", po::value<std::string>()->default_value("sign"),
+      "statistic", po::value<std::string>()->default_value(cgal_wm::statistic_name(cgal_wm::defaults::statistic)),
       "what the decision rests on: sign (the sign test), informed (amplitudes against the original, "
-      "an estimated smoothing filter) or combined (both, union bound)")(
+      "an estimated smoothing filter) or combined (both, union bound; the default)")(
       "json", "print one JSON object on stdout");
   po::positional_options_description pos;
   pos.add("original", 1).add("suspect", 1);

@@ -15,6 +15,7 @@ TEST_CASE("defaults are the documented values and the record's defaults agree", 
   CHECK(d::max_false_positive_rate == 1e-6);
   CHECK(d::min_triangle_angle == 10.);
   CHECK(d::max_normal_change == 60.);
+  CHECK(d::statistic == cgal_wm::Detection_statistic::combined);
   const cgal_wm::Watermark_record r;
   CHECK(r.min_triangle_angle == d::min_triangle_angle);
   CHECK(r.max_normal_change == d::max_normal_change);

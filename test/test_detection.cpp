@@ -231,7 +231,8 @@ TEST_CASE("the detector decides on the sign test, the informed detector or both 
   for (auto v : vertices(smoothed)) attacked.push_back(smoothed.point(v));
 
   cgal_wm::Watermark_detector<K> det(m, copy.record);
-  CHECK(det.statistic() == cgal_wm::Detection_statistic::sign);
+  CHECK(det.statistic() == cgal_wm::defaults::statistic);
+  det.set_statistic(cgal_wm::Detection_statistic::sign);
   const auto sign = det.detect(attacked, "owner");
   CHECK(sign.statistic == cgal_wm::Detection_statistic::sign);
   CHECK(sign.p_value == sign.sign_p_value);

@@ -25,7 +25,7 @@ struct Golden {
   std::uint64_t positions;
   std::size_t level, bits;
   std::uint64_t marked;
-  double correlation, p_value;                           // sign extractor on the perturbed copy
+  double correlation, p_value;                           // sign extractor, sign test, perturbed copy
   double differential_correlation, differential_p_value; // differential extractor, same copy
 };
 
@@ -94,19 +94,19 @@ TEST_CASE("golden: the watermark of a fixed key is bit-identical to the pinned o
     std::snprintf(line, sizeof line,
                   "{\"%s\", \"%s\", 0x%016" PRIx64 "ULL, %zu, %zu, 0x%016" PRIx64 "ULL, %a, %a, %a, %a},", g.mesh,
                   g.embedding, digest(r.positions), r.record.level, r.record.bits, digest(r.record.marked),
-                  d.correlation, d.p_value, dd.correlation, dd.p_value);
+                  d.correlation, d.sign_p_value, dd.correlation, dd.sign_p_value);
     const bool same = digest(r.positions) == g.positions && r.record.level == g.level && r.record.bits == g.bits &&
                       digest(r.record.marked) == g.marked && d.correlation == g.correlation &&
-                      d.p_value == g.p_value && dd.correlation == g.differential_correlation &&
-                      dd.p_value == g.differential_p_value;
+                      d.sign_p_value == g.p_value && dd.correlation == g.differential_correlation &&
+                      dd.sign_p_value == g.differential_p_value;
     if (!same) std::printf("measured: %s\n", line); // the line to pin, after review
     CHECK(digest(r.positions) == g.positions);
     CHECK(r.record.level == g.level);
     CHECK(r.record.bits == g.bits);
     CHECK(digest(r.record.marked) == g.marked);
     CHECK(d.correlation == g.correlation);
-    CHECK(d.p_value == g.p_value);
+    CHECK(d.sign_p_value == g.p_value);
     CHECK(dd.correlation == g.differential_correlation);
-    CHECK(dd.p_value == g.differential_p_value);
+    CHECK(dd.sign_p_value == g.differential_p_value);
   }
 }

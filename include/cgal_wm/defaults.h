@@ -11,6 +11,22 @@
 namespace cgal_wm {
 
 /// \ingroup cgal_wm_watermark
+/// The statistic a detector decides on (declared here so that `defaults::statistic` can name
+/// it; detection.h decides on it).
+enum class Detection_statistic {
+  /// The sign test of the paper (eq. 7): the extracted bits' correlation with the key's bits,
+  /// with its exact null distribution.
+  sign,
+  /// The informed amplitude detector of informed_detection.h: amplitudes against the original
+  /// with an estimated smoothing filter, p-value from the Rademacher tail (conservative).
+  informed,
+  /// Both, decided on `min(1, 2 min(p_sign, p_informed))`: a union bound, so the false-positive
+  /// promise holds whatever the dependence of the two, and the power is about the better one's
+  /// at half the rate. The default (`defaults::statistic`).
+  combined
+};
+
+/// \ingroup cgal_wm_watermark
 /// Default values of the embedding, the level search, the closed loop and the detection.
 namespace defaults {
 
@@ -69,6 +85,10 @@ constexpr double max_false_positive_rate = 1e-6;
 /// A suspect with the original's connectivity closer to it than this fraction of the
 /// diagonal (RMS over vertices) is taken to be in the original's frame and not registered.
 constexpr double in_frame_distance = 0.01;
+/// The statistic a detector decides on: both tests under a union bound. The sign test alone
+/// loses the low-pass attacks (smoothing, subdivision, quantization) that the informed detector
+/// reads, and the combined p-value keeps the false-positive promise (docs/algorithm.md §10).
+constexpr Detection_statistic statistic = Detection_statistic::combined;
 /// @}
 
 } // namespace defaults

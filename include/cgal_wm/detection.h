@@ -33,21 +33,6 @@
 namespace cgal_wm {
 
 /// \ingroup cgal_wm_watermark
-/// The statistic a detector decides on.
-enum class Detection_statistic {
-  /// The sign test of the paper (eq. 7): the extracted bits' correlation with the key's bits,
-  /// with its exact null distribution. The default.
-  sign,
-  /// The informed amplitude detector of informed_detection.h: amplitudes against the original
-  /// with an estimated smoothing filter, p-value from the Rademacher tail (conservative).
-  informed,
-  /// Both, decided on `min(1, 2 min(p_sign, p_informed))`: a union bound, so the false-positive
-  /// promise holds whatever the dependence of the two, and the power is about the better one's
-  /// at half the rate.
-  combined
-};
-
-/// \ingroup cgal_wm_watermark
 /// The p-value of Detection_statistic::combined: `min(1, 2 min(p_sign, p_informed))`. When
 /// both arguments are valid p-values (P(p <= a) <= a under the null) so is the result, by the
 /// union bound, whatever their dependence.
@@ -223,7 +208,7 @@ public:
   void set_extractor(Extractor e) { extractor_ = e; }
   /// Goes back to the record's extractor.
   void reset_extractor() { extractor_.reset(); }
-  /// The statistic decided on. Default Detection_statistic::sign.
+  /// The statistic decided on. Default `defaults::statistic` (Detection_statistic::combined).
   Detection_statistic statistic() const { return statistic_; }
   /// Decides on `s` instead (not synchronised, like set_extractor()).
   void set_statistic(Detection_statistic s) { statistic_ = s; }
@@ -340,7 +325,7 @@ private:
   std::shared_ptr<const internal::Watermark_original<Kernel>> original_;
   const Watermark_level<Kernel>* level_ = nullptr;
   std::optional<Extractor> extractor_;
-  Detection_statistic statistic_ = Detection_statistic::sign;
+  Detection_statistic statistic_ = defaults::statistic;
   std::shared_ptr<Informed_cache> informed_ = std::make_shared<Informed_cache>();
 };
 
@@ -362,7 +347,7 @@ private:
 /// | `cgal_wm::parameters::registration` (`bool`) | register a suspect that is not in the original's frame | `true` |
 /// | `cgal_wm::parameters::resampling` (`bool`) | resample a suspect whose connectivity differs | `true` |
 /// | `cgal_wm::parameters::extractor` (`cgal_wm::Extractor`) | the extractor | the record's |
-/// | `cgal_wm::parameters::statistic` (`cgal_wm::Detection_statistic`) | the statistic decided on | `Detection_statistic::sign` |
+/// | `cgal_wm::parameters::statistic` (`cgal_wm::Detection_statistic`) | the statistic decided on | `defaults::statistic` (`Detection_statistic::combined`) |
 ///
 /// \throws Record_error if `record` was not made from `original`; Mismatch_error if the
 ///   connectivity differs and resampling is off.

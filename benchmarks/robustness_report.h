@@ -182,7 +182,8 @@ inline void false_positive_and_distortion(std::ostream& os, const json& all)
 inline std::string markdown(const json& all, const std::vector<Case>& cases)
 {
   std::ostringstream os;
-  os << "Meshes (vertices): " << mesh_list(all) << "; keys: " << all["keys"].size() << "; total "
+  os << "Meshes (vertices): " << mesh_list(all) << "; keys: " << all["keys"].size() << "; statistic: "
+     << all.value("statistic", std::string("sign")) << "; total "
      << fmt(all["seconds"].get<double>() / 60., 3) << " min.\n\n";
   attack_table(os, all, cases);
   per_mesh_table(os, all, cases);

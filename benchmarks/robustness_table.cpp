@@ -1,7 +1,8 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
 //
 // robustness_table [MESH ...] [--keys K1,K2,...] [--protocols paper,benchmark] [--only L1,L2,...]
-//                  [--no-unmarked] [--out PREFIX] [--expect FILE] [--write-expected FILE] [--report JSON]
+//                  [--no-unmarked] [--statistic sign|informed|combined] [--out PREFIX] [--expect FILE]
+//                  [--write-expected FILE] [--report JSON]
 //
 // The robustness table: for every mesh (default: the six shared test meshes) and key, embed
 // once per protocol, apply every attack of robustness_cases.h, detect through
@@ -13,6 +14,8 @@
 //                       bit error rate with erasures counted as one half.
 // False positives on the same run: every unmarked original under every attack, tested with
 // each paper-protocol record, and every marked copy tested with a wrong key.
+// --statistic S: what detection decides on (default: the library's, defaults::statistic); the
+// sign test's and the informed detector's p-values are recorded beside the decision's.
 // --expect FILE: exit 1 unless every "MESH LABEL" line of FILE (paper protocol, for meshes of
 // this run) is detected for every key, and nothing is ever detected falsely.
 // --write-expected FILE: write those lines for the attacks detected for every key.
@@ -48,13 +51,15 @@ namespace {
 
 const char* const usage_line =
     "usage: robustness_table [MESH ...] [--keys K1,K2] [--protocols paper,benchmark] [--only L1,L2] [--no-unmarked]\n"
-    "                        [--out PREFIX] [--expect FILE] [--write-expected FILE] [--report JSON]\n";
+    "                        [--statistic sign|informed|combined] [--out PREFIX] [--expect FILE]\n"
+    "                        [--write-expected FILE] [--report JSON]\n";
 
 constexpr double benchmark_budget = 2e-4; // of the diagonal, larger one-sided surface RMS
 
 struct Options {
   std::vector<std::string> meshes, keys{"table-key-1", "table-key-2"}, protocols{"paper", "benchmark"}, only;
   bool unmarked = true;
+  cgal_wm::Detection_statistic statistic = cgal_wm::defaults::statistic;
   std::string out = "robustness", expect, write_expected, report;
 };
 
@@ -76,7 +81,8 @@ struct Marked {
 };
 
 // Embeds `key` into `original` with `o`; the detector shares the embedder's pyramid.
-Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedding_options& o)
+Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedding_options& o,
+             cgal_wm::Detection_statistic statistic)
 {
   const cgal_wm::Watermark_embedder<K> embedder(original, o);
   const auto r = embedder.embed(key);
@@ -85,6 +91,7 @@ Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedd
   cgal_wm::set_positions(m.mesh, r.positions);
   m.watermark = r.watermark;
   m.detector = std::make_unique<cgal_wm::Watermark_detector<K>>(embedder, r.record);
+  m.detector->set_statistic(statistic);
   const auto d = robustness::one_sided_distances(original, m.mesh);
   m.distortion = {{"bits", r.record.bits},          {"level", r.record.level},
                   {"target_rms", o.target_rms},     {"surface_rms_original_to_marked", d.rms_ab},
@@ -97,14 +104,14 @@ Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedd
 // The benchmark protocol: 64 bits, the target RMS searched (a secant step on the measured
 // surface RMS, at most 6 embeddings) until the larger one-sided surface RMS is within
 // [0.9, 1] of the budget.
-Marked embed_benchmark(const Mesh& original, const std::string& key)
+Marked embed_benchmark(const Mesh& original, const std::string& key, cgal_wm::Detection_statistic statistic)
 {
   cgal_wm::Embedding_options o;
   o.bits = 64;
   o.target_rms = benchmark_budget;
   Marked best;
   for (int round = 0; round < 6; ++round) {
-    Marked m = embed(original, key, o);
+    Marked m = embed(original, key, o, statistic);
     const double s = std::max(m.distortion["surface_rms_original_to_marked"].get<double>(),
                               m.distortion["surface_rms_marked_to_original"].get<double>());
     m.distortion["search_rounds"] = round + 1;
@@ -150,6 +157,8 @@ json run_case(const Mesh& original, const Marked& m, const std::string& key, con
               {"vertices", suspect.number_of_vertices()},
               {"correlation", d.correlation},
               {"p_value", d.p_value},
+              {"sign_p_value", d.sign_p_value},
+              {"informed_p_value", d.informed_p_value},
               {"detected", d.detected},
               {"bits", d.bits},
               {"erased", d.erased},
@@ -171,7 +180,7 @@ json run_unmarked(const Mesh& original, const Marked& m, const std::string& key,
   try {
     bool soup = false;
     const auto d = m.detector->detect_copy(original, attacked_copy(original, c, seed, soup), key);
-    j.update({{"p_value", d.p_value}, {"detected", d.detected}});
+    j.update({{"p_value", d.p_value}, {"sign_p_value", d.sign_p_value}, {"detected", d.detected}});
   } catch (const std::exception& e) {
     j.update({{"error", e.what()}, {"detected", false}, {"p_value", 1.}});
   }
@@ -190,7 +199,8 @@ json run_mesh(const std::string& path, const Options& opt, const std::vector<rob
     for (const auto& protocol : opt.protocols) {
       std::cerr << "robustness_table: " << name << ", " << key << ", " << protocol << " protocol\n";
       const auto t0 = std::chrono::steady_clock::now();
-      const Marked m = protocol == "paper" ? embed(original, key, cgal_wm::Embedding_options()) : embed_benchmark(original, key);
+      const Marked m = protocol == "paper" ? embed(original, key, cgal_wm::Embedding_options(), opt.statistic)
+                                           : embed_benchmark(original, key, opt.statistic);
       json run{{"key", key}, {"protocol", protocol}, {"distortion", m.distortion}, {"attacks", json::array()}};
       for (const auto& c : cases) run["attacks"].push_back(run_case(original, m, key, c, seed));
       if (protocol == "paper" && opt.unmarked) {
@@ -218,6 +228,14 @@ bool parse_options(int argc, char** argv, Options& o)
     else if (a == "--write-expected" && has_value) o.write_expected = argv[++i];
     else if (a == "--report" && has_value) o.report = argv[++i];
     else if (a == "--no-unmarked") o.unmarked = false;
+    else if (a == "--statistic" && has_value) {
+      try {
+        o.statistic = cgal_wm::statistic_from_name(argv[++i]);
+      } catch (const cgal_wm::Error& e) {
+        std::cerr << e.what() << "\n" << usage_line;
+        return false;
+      }
+    }
     else if (!bench::take_positional(argv[0], a, usage_line, positional)) return false;
   }
   for (const auto& p : o.protocols)
@@ -246,7 +264,8 @@ int main(int argc, char** argv)
   for (const auto& c : robustness::with_calls<Mesh>(robustness::all_cases()))
     if (opt.only.empty() || std::find(opt.only.begin(), opt.only.end(), c.label) != opt.only.end()) cases.push_back(c);
   try {
-    json all{{"keys", opt.keys}, {"protocols", opt.protocols}, {"meshes", json::array()}};
+    json all{{"keys", opt.keys}, {"protocols", opt.protocols}, {"statistic", cgal_wm::statistic_name(opt.statistic)},
+             {"meshes", json::array()}};
     if (opt.report.empty()) {
       const auto t0 = std::chrono::steady_clock::now();
       for (const auto& path : opt.meshes) all["meshes"].push_back(run_mesh(path, opt, cases));

@@ -3,7 +3,8 @@
 # with the given arguments (default: the six shared meshes, two keys, both protocols; see
 # benchmarks/robustness_table.cpp) and replaces the text between the robustness-table markers
 # in README.md with the generated markdown. The JSON, markdown and SVG go to robustness/.
-#   bash scripts/robustness_table.sh [MESH ...] [--keys K1,K2] [--protocols paper,benchmark]
+#   bash scripts/robustness_table.sh [MESH ...] [--keys K1,K2] [--protocols paper,benchmark] [--statistic S]
+# CGAL_WM_JOBS sets the build parallelism (default: all cores).
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -17,7 +18,7 @@ log "configuring in $build"
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCGAL_WM_BUILD_TESTS=OFF -DCGAL_WM_BUILD_EXAMPLES=OFF \
   -DCGAL_WM_BUILD_BENCHMARKS=ON >/dev/null
 log "building robustness_table"
-cmake --build "$build" --target robustness_table -j"$(nproc)"
+cmake --build "$build" --target robustness_table -j"${CGAL_WM_JOBS:-$(nproc)}"
 
 mkdir -p robustness
 log "running robustness_table $*"

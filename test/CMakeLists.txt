@@ -17,6 +17,7 @@ set(CGAL_WM_TEST_SOURCES
   test_defaults.cpp
   test_level_selection.cpp
   test_extraction.cpp
+  test_decision.cpp
   test_embedding.cpp
   test_detection.cpp
   test_copy_alignment.cpp

@@ -3,12 +3,13 @@
 #define CGAL_WM_DETECTION_H
 
 /// \file detection.h
-/// Detection and the decision (docs/algorithm.md §5): replay the original's pyramid on the
-/// suspect (in the original's connectivity, after copy_alignment.h for any other copy),
-/// extract the bits (extraction.h), correlate with the key's bits (eq. 7) and decide from the
-/// exact false-positive probability (statistics.h).
+/// Detection (docs/algorithm.md §5): replay the original's pyramid on the suspect (in the
+/// original's connectivity, after copy_alignment.h for any other copy), extract the bits
+/// (extraction.h) and decide on them (decision.h), with the sign test, the informed detector
+/// (informed_detection.h) or both.
 
 #include <cgal_wm/copy_alignment.h>
+#include <cgal_wm/decision.h>
 #include <cgal_wm/defaults.h>
 #include <cgal_wm/embedding.h>
 #include <cgal_wm/exceptions.h>
@@ -31,123 +32,6 @@
 #include <vector>
 
 namespace cgal_wm {
-
-/// \ingroup cgal_wm_watermark
-/// The p-value of Detection_statistic::combined: `min(1, 2 min(p_sign, p_informed))`. When
-/// both arguments are valid p-values (P(p <= a) <= a under the null) so is the result, by the
-/// union bound, whatever their dependence.
-inline double combined_p_value(double p_sign, double p_informed)
-{
-  return std::min(1., 2. * std::min(p_sign, p_informed));
-}
-
-/// \ingroup cgal_wm_watermark
-/// The name of `s` ("sign", "informed", "combined").
-inline const char* statistic_name(Detection_statistic s)
-{
-  return s == Detection_statistic::sign ? "sign" : (s == Detection_statistic::informed ? "informed" : "combined");
-}
-
-/// \ingroup cgal_wm_watermark
-/// The statistic named `name`.
-/// \throws Error for any other name.
-inline Detection_statistic statistic_from_name(const std::string& name)
-{
-  for (auto s : {Detection_statistic::sign, Detection_statistic::informed, Detection_statistic::combined})
-    if (name == statistic_name(s)) return s;
-  throw Error("cgal_wm: unknown detection statistic '" + name + "' (sign, informed or combined)");
-}
-
-/// \ingroup cgal_wm_watermark
-/// The outcome of a detection.
-struct Detection_result {
-  /// The verdict: `p_value <= max_false_positive_rate`.
-  bool detected = false;
-  /// Exact probability, for an unmarked mesh (extracted bits independent and fair), of a
-  /// correlation at least this large.
-  double p_value = 1.;
-  /// The requested false-positive rate.
-  double max_false_positive_rate = defaults::max_false_positive_rate;
-  /// Linear correlation (eq. 7) of the extracted and the embedded bits, erasures excluded.
-  double correlation = 0.;
-  /// The correlation threshold for the requested false-positive rate.
-  double threshold = 1.;
-  /// Bits compared (embedded bits minus erasures).
-  std::size_t bits = 0;
-  /// Erased bits (offset exactly zero, or vertex reported missing).
-  std::size_t erased = 0;
-  /// The record carries a text message.
-  bool has_message = false;
-  /// The message decoded and its CRC matched.
-  bool message_valid = false;
-  /// The text decoded from the suspect (empty unless `message_valid`); it is read from the
-  /// extracted bits alone, never copied from the record.
-  std::string message;
-  /// The extracted bits (+1, -1, 0 for erased), in record order.
-  std::vector<int> extracted;
-
-  /// \name The statistic (see Detection_statistic)
-  /// @{
-  Detection_statistic statistic = Detection_statistic::sign; ///< the statistic `p_value` comes from
-  double sign_p_value = 1.;     ///< the sign test's p-value (always computed)
-  double informed_p_value = 1.; ///< the informed detector's p-value (1 when it did not run)
-  double informed_z = 0.;       ///< its T / sqrt(sum y^2), information only
-  std::string informed_filter;  ///< the attack filter it estimated (empty when it did not run)
-  /// @}
-
-  /// \name Filled by `Watermark_detector::detect_copy()`
-  /// @{
-  bool registered = false;            ///< the suspect was registered onto the original
-  Similarity transform;               ///< suspect -> original frame (identity if not registered)
-  /// RMS distance after registration / diagonal, over the kept pairs: ICP pairs, or vertex
-  /// pairs when the suspect has the original's connectivity (the fit then uses those)
-  double registration_residual = 0.;
-  bool resampled = false;             ///< the suspect was resampled onto the original's connectivity
-  std::size_t matched = 0, projected = 0, missing = 0; ///< resampling counts (vertices)
-  double registration_seconds = 0., resampling_seconds = 0., extraction_seconds = 0.;
-  /// @}
-};
-
-/// \ingroup cgal_wm_watermark
-/// The decision on extracted bits: their correlation with the bits of `key` (and of the
-/// record's message), its exact p-value among the bits not erased, and the message read
-/// from the extracted bits. The message decoder gets the extracted bits as its soft values,
-/// so today it decides on hard values (±1, 0 for an erasure).
-inline Detection_result decide_watermark(const std::vector<int>& extracted, const Watermark_record& record,
-                                         const std::string& key,
-                                         double max_false_positive_rate = defaults::max_false_positive_rate)
-{
-  Detection_result d;
-  d.max_false_positive_rate = max_false_positive_rate;
-  d.extracted = extracted;
-  // The reference bits come from the key (and, for a message, the text kept in the record);
-  // the message is read from the extracted bits independently, so an unreadable message
-  // does not prevent a decision on the correlation.
-  std::vector<int> w;
-  if (record.message_bytes > 0) {
-    d.has_message = true;
-    const std::vector<double> soft(extracted.begin(), extracted.end());
-    const auto msg = decode_message(soft, record.message_bytes, key);
-    d.message_valid = msg.valid;
-    if (msg.valid) d.message = msg.text;
-    w = encode_message(record.message, key, record.bits);
-  } else {
-    w = watermark_bits(key, record.bits);
-  }
-  const auto c = linear_correlation(extracted, w);
-  d.correlation = c.value;
-  d.bits = c.bits;
-  d.erased = c.erased;
-  std::vector<int> kept;
-  for (std::size_t k = 0; k < w.size(); ++k)
-    if (extracted[k] != 0) kept.push_back(w[k]);
-  const auto plus = std::size_t(std::count(kept.begin(), kept.end(), 1));
-  const Correlation_null_distribution null(kept.size(), plus);
-  d.p_value = null.tail(d.correlation);
-  d.threshold = null.threshold(max_false_positive_rate);
-  d.detected = d.p_value <= max_false_positive_rate;
-  return d;
-}
 
 /// \ingroup cgal_wm_watermark
 /// Detects watermarks of one original: built from the original mesh and a record, it rebuilds
@@ -338,17 +222,43 @@ private:
 /// \tparam TriangleMesh a model of `FaceListGraph` and `HalfedgeGraph`
 /// \param original the mesh the record was made from
 /// \param suspect the copy to test (its internal point map is read)
-/// \param np optional named parameters among those below
-///
-/// | named parameter | meaning | default |
-/// |---|---|---|
-/// | `vertex_point_map` | the positions of `original` | internal point map of `original` |
-/// | `cgal_wm::parameters::max_false_positive_rate` (`double`) | detected when the p-value is at most this | `defaults::max_false_positive_rate` (1e-6) |
-/// | `cgal_wm::parameters::registration` (`bool`) | register a suspect that is not in the original's frame | `true` |
-/// | `cgal_wm::parameters::resampling` (`bool`) | resample a suspect whose connectivity differs | `true` |
-/// | the parameters of register_suspect() and resample_onto_original() (`trim`, `match_fraction`, ...) | passed to those stages (Copy_detection_options) | `registration_defaults`, `resampling_defaults` |
-/// | `cgal_wm::parameters::extractor` (`cgal_wm::Extractor`) | the extractor | the record's |
-/// | `cgal_wm::parameters::statistic` (`cgal_wm::Detection_statistic`) | the statistic decided on | `defaults::statistic` (`Detection_statistic::combined`) |
+/// \param np optional named parameters among those below (`vertex_point_map` is CGAL's, the
+///   others are in `cgal_wm::parameters`)
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map}
+///     \cgalParamDescription{the positions of `original`}
+///     \cgalParamDefault{internal point map of `original`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{max_false_positive_rate}
+///     \cgalParamType{`double`}
+///     \cgalParamDescription{detected when the p-value is at most this}
+///     \cgalParamDefault{`defaults::max_false_positive_rate` (1e-6)}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{registration}
+///     \cgalParamType{`bool`}
+///     \cgalParamDescription{register a suspect that is not in the original's frame}
+///     \cgalParamDefault{`true`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{resampling}
+///     \cgalParamType{`bool`}
+///     \cgalParamDescription{resample a suspect whose connectivity differs}
+///     \cgalParamDefault{`true`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{the parameters of register_suspect() and resample_onto_original() (`trim`\, `match_fraction`\, ...)}
+///     \cgalParamDescription{passed to those stages (Copy_detection_options)}
+///     \cgalParamDefault{`registration_defaults`\, `resampling_defaults`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{extractor}
+///     \cgalParamType{`cgal_wm::Extractor`}
+///     \cgalParamDescription{the extractor}
+///     \cgalParamDefault{the record's}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{statistic}
+///     \cgalParamType{`cgal_wm::Detection_statistic`}
+///     \cgalParamDescription{the statistic decided on}
+///     \cgalParamDefault{`defaults::statistic` (`Detection_statistic::combined`)}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 ///
 /// \throws Record_error if `record` was not made from `original`; Mismatch_error if the
 ///   connectivity differs and resampling is off.

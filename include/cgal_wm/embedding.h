@@ -15,6 +15,7 @@
 /// (or at a requested RMS).
 
 #include <cgal_wm/defaults.h>
+#include <cgal_wm/embedding_options.h>
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/extraction.h>
 #include <cgal_wm/internal/closed_loop.h>
@@ -38,58 +39,6 @@
 namespace cgal_wm {
 
 /// \ingroup cgal_wm_watermark
-/// Parameters of an embedding: a plain struct, every field with its documented default. The
-/// free function embed_watermark() builds it from named parameters.
-struct Embedding_options {
-  /// Watermark bits requested (random bits drawn from the key). Default `defaults::bits` (250).
-  std::size_t bits = defaults::bits;
-  /// Strength alpha: an offset is `alpha * min_edge` per coordinate (paper: 0.08). In closed
-  /// loop, alpha sets the distortion budget: the RMS of the open-loop embedding at this alpha.
-  double strength = defaults::strength;
-  /// When positive, the distortion budget as an RMS vertex displacement relative to the
-  /// bounding-box diagonal; replaces the budget implied by `strength`. Default 0 (unused).
-  double target_rms = 0.;
-  /// T: only coarse vertices whose shortest edge is longer than `threshold` times the largest
-  /// bounding-box side carry bits (paper: 0.03).
-  double threshold = defaults::threshold;
-  /// The watermark level as a vertex count; 0 (default) searches the ladder of
-  /// watermark_level_ladder() for the finest level at which all requested bits fit for the
-  /// key; when none fits, the level where most fit.
-  std::size_t coarse_vertices = 0;
-  /// Closed loop (default) or the paper's open loop.
-  bool closed_loop = true;
-  /// Gauss–Newton iterations per round of the closed loop (`defaults::closed_loop_rounds`
-  /// rounds, each followed by a rescale to the distortion budget). Default 4.
-  unsigned iterations = defaults::iterations;
-  /// Tikhonov regularisation of the closed loop, relative to the mean diagonal of JᵀJ.
-  double regularization = defaults::regularization;
-  /// Closed loop: no coarse offset exceeds this many times its current margin goal, a guard
-  /// against runaway steps; the Tikhonov term does the ordinary regularising. Default 1000.
-  double max_offset = defaults::max_offset;
-  /// Pyramid collapse filter (see build_pyramid()). Default 10 degrees.
-  double min_triangle_angle = defaults::min_triangle_angle;
-  /// Pyramid collapse filter (see build_pyramid()). Default 60 degrees.
-  double max_normal_change = defaults::max_normal_change;
-};
-
-/// \ingroup cgal_wm_watermark
-/// A marked copy and what was done to make it.
-template <typename Kernel>
-struct Embedding_result {
-  /// The marked positions, in the order of the original's vertices; its faces are the
-  /// original's.
-  std::vector<typename Kernel::Point_3> positions;
-  /// The record detection needs (with the key).
-  Watermark_record record;
-  /// The ±1 bits embedded.
-  std::vector<int> watermark;
-  /// Correlation obtained by extracting the unattacked copy (a self-check).
-  double unattacked_correlation = 0.;
-  /// Fraction of embedded bits whose sign the unattacked copy does not carry.
-  double unattacked_bit_errors = 0.;
-};
-
-/// \ingroup cgal_wm_watermark
 /// Embeds watermarks into copies of one original. The pyramid is built once, in the
 /// constructor; the first `embed()` on a level analyses it and computes the closed loop's
 /// responses of its candidate vertices, and every later call costs the level choice, a small
@@ -108,7 +57,9 @@ public:
 
   /// Builds the pyramid of `original`.
   /// \tparam TriangleMesh a model of `FaceListGraph`
-  /// \param np optional named parameters: `vertex_point_map` (default: internal point map).
+  /// \param np optional named parameters among those below
+  /// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `original`}
+  ///   \cgalParamDefault{the internal point map of `original`} \cgalParamNEnd \cgalNamedParamsEnd
   /// \throws Error for a non-positive strength or a negative threshold or target RMS;
   ///   Invalid_mesh_error for input the pyramid cannot take (see build_pyramid()), a mesh of
   ///   fewer than `defaults::min_mesh_vertices` vertices or a `coarse_vertices` outside `[4, N)`.
@@ -337,28 +288,6 @@ private:
   std::vector<std::size_t> ladder_;
 };
 
-namespace internal {
-
-// The one place where the embedding's named parameters become Embedding_options.
-template <typename NamedParameters>
-Embedding_options embedding_options(const NamedParameters& np)
-{
-  using CGAL::parameters::choose_parameter;
-  using CGAL::parameters::get_parameter;
-  Embedding_options o;
-  o.bits = choose_parameter(get_parameter(np, internal_np::number_of_bits), o.bits);
-  o.strength = choose_parameter(get_parameter(np, internal_np::strength), o.strength);
-  o.target_rms = choose_parameter(get_parameter(np, internal_np::target_rms), o.target_rms);
-  o.threshold = choose_parameter(get_parameter(np, internal_np::threshold), o.threshold);
-  o.coarse_vertices = choose_parameter(get_parameter(np, internal_np::coarse_vertices), o.coarse_vertices);
-  o.closed_loop = choose_parameter(get_parameter(np, internal_np::closed_loop), o.closed_loop);
-  o.iterations = choose_parameter(get_parameter(np, CGAL::internal_np::number_of_iterations), o.iterations);
-  o.min_triangle_angle = choose_parameter(get_parameter(np, internal_np::min_triangle_angle), o.min_triangle_angle);
-  o.max_normal_change = choose_parameter(get_parameter(np, internal_np::max_normal_change), o.max_normal_change);
-  return o;
-}
-
-} // namespace internal
 
 /// \ingroup cgal_wm_watermark
 /// Marks `tm` with the watermark of `key`: builds the pyramid of `tm`, embeds (random bits, or
@@ -369,21 +298,63 @@ Embedding_options embedding_options(const NamedParameters& np)
 /// \tparam TriangleMesh a model of `FaceListGraph` and `HalfedgeGraph`
 /// \param tm the original; its faces are those of the marked copy
 /// \param key the owner's secret key
-/// \param np optional named parameters among those below
-///
-/// | named parameter | meaning | default |
-/// |---|---|---|
-/// | `vertex_point_map` | the positions read (and written unless an output map is given) | internal point map of `tm` |
-/// | `cgal_wm::parameters::output_vertex_point_map` | where the marked positions go (same value type) | `vertex_point_map` |
-/// | `cgal_wm::parameters::number_of_bits` (`std::size_t`) | watermark bits requested | `defaults::bits` (250) |
-/// | `cgal_wm::parameters::message` (`std::string`) | embed this text (1 to 255 bytes, see payload.h) instead of random bits | none |
-/// | `cgal_wm::parameters::strength` (`double`) | alpha, which sets the distortion budget | `defaults::strength` (0.08) |
-/// | `cgal_wm::parameters::target_rms` (`double`) | distortion budget as RMS displacement / diagonal; replaces alpha's when positive | 0 |
-/// | `cgal_wm::parameters::threshold` (`double`) | T, shortest edge of a marked vertex / largest side | `defaults::threshold` (0.03) |
-/// | `cgal_wm::parameters::coarse_vertices` (`std::size_t`) | the watermark level; 0 searches the ladder | 0 |
-/// | `cgal_wm::parameters::closed_loop` (`bool`) | closed loop, or the paper's open loop | `true` |
-/// | `number_of_iterations` (`unsigned`) | Gauss–Newton iterations per closed-loop round | `defaults::iterations` (4) |
-/// | `cgal_wm::parameters::min_triangle_angle`, `max_normal_change` (`double`, degrees) | pyramid collapse filter | 10, 60 |
+/// \param np optional named parameters among those below (`vertex_point_map` and
+///   `number_of_iterations` are CGAL's, the others are in `cgal_wm::parameters`)
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map}
+///     \cgalParamDescription{the positions read (and written unless an output map is given)}
+///     \cgalParamDefault{internal point map of `tm`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{output_vertex_point_map}
+///     \cgalParamDescription{where the marked positions go (same value type)}
+///     \cgalParamDefault{`vertex_point_map`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{number_of_bits}
+///     \cgalParamType{`std::size_t`}
+///     \cgalParamDescription{watermark bits requested}
+///     \cgalParamDefault{`defaults::bits` (250)}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{message}
+///     \cgalParamType{`std::string`}
+///     \cgalParamDescription{embed this text (1 to 255 bytes\, see payload.h) instead of random bits}
+///     \cgalParamDefault{none}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{strength}
+///     \cgalParamType{`double`}
+///     \cgalParamDescription{alpha\, which sets the distortion budget}
+///     \cgalParamDefault{`defaults::strength` (0.08)}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{target_rms}
+///     \cgalParamType{`double`}
+///     \cgalParamDescription{distortion budget as RMS displacement / diagonal; replaces alpha's when positive}
+///     \cgalParamDefault{0}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{threshold}
+///     \cgalParamType{`double`}
+///     \cgalParamDescription{T\, shortest edge of a marked vertex / largest side}
+///     \cgalParamDefault{`defaults::threshold` (0.03)}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{coarse_vertices}
+///     \cgalParamType{`std::size_t`}
+///     \cgalParamDescription{the watermark level; 0 searches the ladder}
+///     \cgalParamDefault{0}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{closed_loop}
+///     \cgalParamType{`bool`}
+///     \cgalParamDescription{closed loop\, or the paper's open loop}
+///     \cgalParamDefault{`true`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{number_of_iterations}
+///     \cgalParamType{`unsigned`}
+///     \cgalParamDescription{Gauss–Newton iterations per closed-loop round}
+///     \cgalParamDefault{`defaults::iterations` (4)}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{min_triangle_angle\, max_normal_change}
+///     \cgalParamType{`double`\, degrees}
+///     \cgalParamDescription{pyramid collapse filter}
+///     \cgalParamDefault{10\, 60}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 ///
 /// \return the embedding: marked positions, the record (write it with write_record()), the
 ///   embedded bits and the unattacked self-check.

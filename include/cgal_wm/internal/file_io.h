@@ -10,6 +10,7 @@
 #include <cgal_wm/internal/parse_number.h>
 
 #include <atomic>
+#include <mutex>
 #include <cerrno>
 #include <climits>
 #include <csignal>
@@ -43,9 +44,12 @@ inline std::string file_extension(const std::string& path)
 }
 
 // Redirects std::cerr into a buffer for its lifetime (CGAL's readers and writers report there).
+// std::cerr is global: two threads swapping its buffer at once could each restore the other's,
+// leaving std::cerr on a destroyed buffer. A process-wide recursive lock (held for the object's
+// lifetime, nested uses in one thread allowed) makes the swaps strictly nested.
 class Silence_cerr {
 public:
-  Silence_cerr() : old_(std::cerr.rdbuf(buffer_.rdbuf())) {}
+  Silence_cerr() : lock_(mutex()), old_(std::cerr.rdbuf(buffer_.rdbuf())) {}
   ~Silence_cerr() { std::cerr.rdbuf(old_); }
   Silence_cerr(const Silence_cerr&) = delete;
   Silence_cerr& operator=(const Silence_cerr&) = delete;
@@ -57,6 +61,12 @@ public:
   }
 
 private:
+  static std::recursive_mutex& mutex()
+  {
+    static std::recursive_mutex m;
+    return m;
+  }
+  std::unique_lock<std::recursive_mutex> lock_; // first: taken before, released after the swap
   std::ostringstream buffer_;
   std::streambuf* old_;
 };

@@ -31,14 +31,14 @@ namespace {
 constexpr std::size_t max_input = 16384;
 constexpr std::size_t max_pyramid_vertices = 400;
 
-// The four files an input may be written to (one a format), named once per process.
+// The five files an input may be written to (one a format), named once per process.
 struct Input_files {
-  std::string path[4];
+  std::string path[5];
   Input_files()
   {
     const std::string dir = std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : "/tmp";
-    static const char* const ext[] = {".off", ".ply", ".obj", ".stl"};
-    for (int i = 0; i < 4; ++i) path[i] = dir + "/cgal_wm_fuzz_mesh." + std::to_string(::getpid()) + ext[i];
+    static const char* const ext[] = {".off", ".ply", ".obj", ".stl", ".ts"};
+    for (int i = 0; i < 5; ++i) path[i] = dir + "/cgal_wm_fuzz_mesh." + std::to_string(::getpid()) + ext[i];
   }
   ~Input_files()
   {
@@ -65,7 +65,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 {
   if (size < 1 || size > max_input) return 0;
   static const Input_files files;
-  const std::string& path = files.path[data[0] % 4];
+  const std::string& path = files.path[data[0] % 5];
   if (!write_whole(path, data + 1, size - 1)) return 0;
   Mesh m;
   try {

@@ -11,7 +11,10 @@
 #     runs test/cli/bad_input.sh) on the sanitized command;
 #  3. runs each fuzz target for CGAL_WM_FUZZ_SECONDS (default 120) seconds on a seed corpus
 #     made from the shared meshes and records (fuzz_mesh: inputs up to 16 KiB); any crash,
-#     sanitizer report, leak or timeout (10 s an input) fails the step.
+#     sanitizer report, leak or timeout (10 s an input) fails the step. The mutations follow
+#     libFuzzer's seed CGAL_WM_FUZZ_SEED (default 1), so that a run explores the same inputs in
+#     the same order on every machine (a faster one goes further along the same sequence) and a
+#     finding can be replayed; CGAL_WM_FUZZ_SEED=0 draws a random seed, for fuzzing beyond CI.
 # Without clang, the unit tests and the command are built with GCC's sanitizers and the
 # fuzzing is skipped with a warning. CGAL_WM_FUZZ_SECONDS=0 skips the fuzzing.
 set -euo pipefail
@@ -25,6 +28,7 @@ if [[ "${CGAL_WM_SANITIZE:-1}" == 0 ]]; then
   exit 0
 fi
 seconds="${CGAL_WM_FUZZ_SECONDS:-120}"
+fuzz_seed="${CGAL_WM_FUZZ_SEED:-1}"
 data="$(abs_path "${CGAL_WM_TEST_DATA_DIR:-../shared/data/meshes}")"
 asan="$CGAL_WM_BUILD_ROOT/asan"
 fuzz="$asan/fuzz"
@@ -78,7 +82,7 @@ for m in head:0.03 fandisk:0.02; do
   keep="${m#*:}" m="${m%:*}"
   "$tool" attack simplify "$data/$m.off" "$seeds/$m.off" --keep "$keep" >/dev/null
   i=0
-  for e in off ply obj stl; do
+  for e in off ply obj stl ts; do
     [[ $e == off ]] || "$tool" attack noise "$seeds/$m.off" "$seeds/$m.$e" --amplitude 0 >/dev/null
     { printf "\\x$(printf %02x $i)"; cat "$seeds/$m.$e"; } >"$seeds/mesh/$m-$e"
     i=$((i + 1))
@@ -106,7 +110,7 @@ run_fuzzer() { # target, extra libFuzzer options...
   local corpus="$fuzz/corpus_$t" work="$fuzz/run_$t"
   mkdir -p "$corpus" "$work"
   log "fuzzing $t for $seconds s"
-  (cd "$work" && "$fuzz/fuzz_$t" "$corpus" "$seeds/$t" -max_total_time="$seconds" -timeout=10 \
+  (cd "$work" && "$fuzz/fuzz_$t" "$corpus" "$seeds/$t" -max_total_time="$seconds" -seed="$fuzz_seed" -timeout=10 \
      -rss_limit_mb=2048 -artifact_prefix="$fuzz/finding_$t-" -print_final_stats=1 "$@" 2>"$fuzz/fuzz_$t.log") || {
     tail -n 60 "$fuzz/fuzz_$t.log" >&2
     return 1

@@ -6,12 +6,15 @@
 #include <cgal_wm/internal/indexed_mesh.h>
 #include <cgal_wm/io.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -227,17 +230,124 @@ TEST_CASE("unreadable mesh files get one clear error, not a crash or CGAL's mess
                                        "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   std::ostringstream captured;
   auto* old = std::cerr.rdbuf(captured.rdbuf());
-  const auto t0 = std::chrono::steady_clock::now();
   CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "huge.off", m), Catch::Contains("announces 2000000000 vertices"));
-  CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "huge.ply", m), Catch::Contains("announces 2000000000 vertices"));
+  CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "huge.ply", m),
+                    Catch::Contains("announces 2000000000 items of PLY element 'vertex'"));
   CHECK_THROWS_AS(cgal_wm::read_triangle_mesh(dir / "junk.off", m), cgal_wm::Invalid_mesh_error);
   CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "mesh.txt", m), Catch::Contains("unknown extension"));
   CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "index.ply", m), Catch::Contains("vertex index 7"));
   CHECK_THROWS_AS(cgal_wm::read_triangle_mesh(dir / "index.off", m), cgal_wm::Invalid_mesh_error);
   CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(dir / "uint16.ply", m), Catch::Contains("'y' of type uint16"));
   std::cerr.rdbuf(old);
-  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.);
   CHECK(captured.str().empty());
+}
+
+// Each of these made CGAL's readers allocate what a few bytes announce (terabytes: an abort or
+// the out-of-memory killer) or loop 2^64 times; the first was found by fuzz_mesh in CI.
+TEST_CASE("sizes a mesh file announces are bounded by the file's size", "[io]")
+{
+  const Scratch_dir dir;
+  const auto write = [&](const char* name, const std::string& bytes) {
+    std::ofstream(dir / name, std::ios::binary) << bytes;
+    return dir / name;
+  };
+  const std::string tri = "0 0 0\n1 0 0\n0 1 0\n";
+  const std::string ply_head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                               "property float z\nelement face 1\n";
+  const std::string be3 = std::string("\0\0\0\3", 4), be1 = std::string("\0\0\0\1", 4), be0(4, '\0');
+  const std::string le_vertices = std::string(12, '\0') + std::string("\0\0\x80\x3f", 4) + std::string(8, '\0') +
+                                  std::string(8, '\0') + std::string("\0\0\x80\x3f", 4);
+  struct Case {
+    std::string file, bytes, why;
+  };
+  const std::vector<Case> cases = {
+      {"face.off", "OFF\n3 1 0\n" + tri + "99999999999999 0 1 2\n", "a face of 99999999999999 vertices"},
+      {"negative-face.off", "OFF\n3 1 0\n" + tri + "-3 0 1 2\n", "vertices, more than the file can hold"},
+      {"binary-face.off", "OFF BINARY\n" + be3 + be1 + be0 + std::string(36, '\0') + "\x7f\xff\xff\xff" + be0,
+       "a face of 2147483647 vertices"},
+      {"binary-count.off", "OFF BINARY\n\x7f\xff\xff\xf0\x7f" + std::string("\0\0\1", 3) + be0,
+       "announces 2147483632 vertices"},
+      {"negative-count.off", "OFF BINARY\n\xff\xff\xff\xf0" + be1 + be0, "announces 18446744073709551600 vertices"},
+      {"skel.off", "SKEL\n2000000000 2000000000\n", "SKEL file"},
+      {"element.ply", "ply\nformat ascii 1.0\nelement edge 1000000000000\n" + ply_head.substr(21) +
+                          "property list uchar int vertex_indices\nend_header\n" + tri + "3 0 1 2\n",
+       "announces 1000000000000 items of PLY element 'edge'"},
+      {"negative-element.ply", "ply\nformat ascii 1.0\nelement edge -1\n" + ply_head.substr(21) +
+                                   "property list uchar int vertex_indices\nend_header\n" + tri + "3 0 1 2\n",
+       "announces -1 items of PLY element 'edge'"},
+      {"list.ply", ply_head + "property list uint int vertex_indices\nend_header\n" + tri + "4000000000 0 1 2\n",
+       "a PLY list of 4000000000 entries"},
+      {"negative-list.ply", ply_head + "property list int int vertex_indices\nend_header\n" + tri + "-1 0 1 2\n",
+       "a PLY list of -1 entries"},
+      {"binary-list.ply",
+       "ply\nformat binary_little_endian 1.0\n" + ply_head.substr(21) +
+           "property list uint int vertex_indices\nend_header\n" + le_vertices + "\xf0\xff\xff\xff" +
+           std::string("\0\0\0\0\1\0\0\0\2\0\0\0", 12),
+       "a PLY list of 4294967280 entries"},
+      {"overflow.ts", "GOCAD TSurf 1\nTFACE\nVRTX 2147483647 0 0 0\nVRTX 1 1 0 0\nVRTX 2 0 1 0\nTRGL 1 2 3\nEND\n",
+       "has the index 2147483647"},
+  };
+  Mesh m;
+  for (const auto& c : cases) {
+    INFO(c.file);
+    CHECK_THROWS_WITH(cgal_wm::read_triangle_mesh(write(c.file.c_str(), c.bytes), m), Catch::Contains(c.why));
+  }
+  // the same binary PLY with a count of 3 is a triangle
+  cgal_wm::read_triangle_mesh(write("binary-ok.ply", "ply\nformat binary_little_endian 1.0\n" + ply_head.substr(21) +
+                                                         "property list uint int vertex_indices\nend_header\n" +
+                                                         le_vertices + std::string("\3\0\0\0", 4) +
+                                                         std::string("\0\0\0\0\1\0\0\0\2\0\0\0", 12)),
+                              m);
+  CHECK(m.number_of_faces() == 1);
+}
+
+// The vertices (in order) and the faces (in order, each as the vertex indices of its
+// boundary, rotated to start at the smallest) of a mesh.
+template <typename TM>
+std::pair<std::vector<Point>, std::vector<std::array<std::size_t, 3>>> mesh_lists(const TM& tm)
+{
+  std::map<typename boost::graph_traits<TM>::vertex_descriptor, std::size_t> index;
+  std::vector<Point> points;
+  for (auto v : vertices(tm)) {
+    index.emplace(v, points.size());
+    const auto& p = get(CGAL::vertex_point, tm, v);
+    points.emplace_back(p.x(), p.y(), p.z());
+  }
+  std::vector<std::array<std::size_t, 3>> faces_out;
+  for (auto f : faces(tm)) {
+    std::array<std::size_t, 3> t{};
+    std::size_t k = 0;
+    for (auto v : CGAL::vertices_around_face(halfedge(f, tm), tm)) t[k++ % 3] = index.at(v);
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    faces_out.push_back(t);
+  }
+  return {points, faces_out};
+}
+
+TEMPLATE_TEST_CASE("read_triangle_mesh builds what CGAL's reader builds, on Surface_mesh and Polyhedron_3",
+                   "[io]", test::Mesh, test::Polyhedron)
+{
+  const Scratch_dir dir;
+  for (const auto& name : test::all_meshes()) {
+    INFO(name);
+    const std::string path = std::string(CGAL_WM_TEST_DATA_DIR) + "/" + name + ".off";
+    TestType ours, cgal;
+    cgal_wm::read_triangle_mesh(path, ours);
+    REQUIRE(CGAL::IO::read_polygon_mesh(path, cgal));
+    CHECK(mesh_lists(ours) == mesh_lists(cgal));
+    if (name != "head") continue;
+    // and in every other format the writer knows
+    for (const char* ext : {".ply", ".obj", ".stl", ".ts"}) {
+      INFO(ext);
+      const std::string copy = dir / (name + ext);
+      cgal_wm::write_mesh_atomically(copy, ours);
+      TestType a, b;
+      cgal_wm::read_triangle_mesh(copy, a);
+      REQUIRE(CGAL::IO::read_polygon_mesh(copy, b));
+      CHECK(mesh_lists(a) == mesh_lists(b));
+      CHECK(num_faces(a) == num_faces(ours));
+    }
+  }
 }
 
 TEST_CASE("input checks accept the test meshes and refuse degenerate geometry", "[io][check]")

@@ -9,9 +9,11 @@
 
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/file_io.h>
+#include <cgal_wm/internal/mesh_file_checks.h>
 
 #include <CGAL/IO/polygon_soup_io.h>
 #include <CGAL/Simple_cartesian.h>
+#include <CGAL/boost/graph/Euler_operations.h>
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 #include <CGAL/boost/graph/helpers.h>
 
@@ -172,32 +174,38 @@ inline void write_text_atomically(const std::string& path, const std::string& te
 
 /// \ingroup cgal_wm_io
 /// Reads a triangle mesh from `path`; the format follows the extension (.off, .obj, .ply,
-/// .stl, .ts), as in `CGAL::IO::read_polygon_mesh()`. A header (OFF, PLY) that announces more
-/// elements than the file's size can hold is refused before anything is allocated.
+/// .stl, .ts), as in `CGAL::IO::read_polygon_mesh()`: the file is read as a polygon soup by
+/// CGAL's reader for the format, and the mesh is built from the soup the way CGAL's mesh readers
+/// build it (the vertices in file order, then each face with `CGAL::Euler::add_face()`). What
+/// the file announces is checked before CGAL allocates or loops for it: OFF and PLY element
+/// counts, OFF face sizes and PLY list lengths against the file's size, GOCAD vertex numbers
+/// against 2^30; face indices are checked against the vertices read.
+/// \tparam TriangleMesh a model of `MutableFaceGraph` whose vertex points can be built from
+///   three `double`s.
 /// \throws Io_error if the path is missing, a directory or unreadable, and Invalid_mesh_error
 ///   if it holds no triangle mesh (malformed, empty, non-manifold, or with non-triangular faces).
 template <typename TriangleMesh>
 void read_triangle_mesh(const std::string& path, TriangleMesh& tm)
 {
+  using vertex_descriptor = typename boost::graph_traits<TriangleMesh>::vertex_descriptor;
+  using Point = typename boost::property_traits<
+      typename boost::property_map<TriangleMesh, CGAL::vertex_point_t>::type>::value_type;
   internal::check_readable_mesh_file(path);
   clear(tm);
+  std::vector<CGAL::Simple_cartesian<double>::Point_3> points;
+  std::vector<internal::Bounded_polygon> polygons;
   bool ok = false;
   {
     const internal::Silence_cerr quiet;
     try {
-      // CGAL's mesh builders index their vertex array with the faces' indices unchecked: read
-      // the file as a soup first and refuse faces that name a vertex the file does not have.
-      std::vector<CGAL::Simple_cartesian<double>::Point_3> points;
-      std::vector<std::vector<std::size_t>> polygons;
-      if (CGAL::IO::read_polygon_soup(path, points, polygons))
-        for (const auto& polygon : polygons)
-          for (std::size_t i : polygon)
-            if (i >= points.size())
-              throw Invalid_mesh_error("cgal_wm: '" + path + "' has a face with vertex index " + std::to_string(i) +
-                                       " but only " + std::to_string(points.size()) + " vertices");
-      ok = CGAL::IO::read_polygon_mesh(path, tm);
+      // no face can have more indices than the file has bytes
+      const internal::Polygon_size_limit limit(std::size_t(std::filesystem::file_size(path)) + 1);
+      ok = CGAL::IO::read_polygon_soup(path, points, polygons);
     } catch (const Error&) {
       throw;
+    } catch (const internal::Oversized_face& f) {
+      throw Invalid_mesh_error("cgal_wm: '" + path + "' has a face of " + std::to_string(f.size) +
+                               " vertices, more than the file can hold");
     } catch (const std::bad_alloc&) {
       throw Invalid_mesh_error("cgal_wm: '" + path + "' is too large to read");
     } catch (const std::exception& e) {
@@ -205,8 +213,33 @@ void read_triangle_mesh(const std::string& path, TriangleMesh& tm)
     }
   }
   if (!ok)
-    throw Invalid_mesh_error("cgal_wm: '" + path +
-                             "' could not be read as a polygon mesh (malformed file, or a non-manifold surface)");
+    throw Invalid_mesh_error("cgal_wm: '" + path + "' could not be read as a polygon mesh (malformed file)");
+  // CGAL's mesh builders index their vertex array with the faces' indices unchecked
+  for (const auto& polygon : polygons)
+    for (std::size_t i : polygon)
+      if (i >= points.size())
+        throw Invalid_mesh_error("cgal_wm: '" + path + "' has a face with vertex index " + std::to_string(i) +
+                                 " but only " + std::to_string(points.size()) + " vertices");
+  auto vpm = get(CGAL::vertex_point, tm);
+  std::vector<vertex_descriptor> vertex(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    vertex[i] = add_vertex(tm);
+    put(vpm, vertex[i], Point(points[i].x(), points[i].y(), points[i].z()));
+  }
+  std::vector<vertex_descriptor> face;
+  for (const auto& polygon : polygons) {
+    face.clear();
+    for (std::size_t i : polygon) face.push_back(vertex[i]);
+    if (face.size() < 3 || CGAL::Euler::add_face(face, tm) == boost::graph_traits<TriangleMesh>::null_face()) {
+      clear(tm);
+      throw Invalid_mesh_error("cgal_wm: '" + path +
+                               "' could not be read as a polygon mesh (a non-manifold surface, or a degenerate face)");
+    }
+  }
+  if (!CGAL::is_valid_polygon_mesh(tm)) {
+    clear(tm);
+    throw Invalid_mesh_error("cgal_wm: '" + path + "' could not be read as a polygon mesh (a non-manifold surface)");
+  }
   if (faces(tm).first == faces(tm).second) throw Invalid_mesh_error("cgal_wm: '" + path + "' holds no faces");
   if (!CGAL::is_triangle_mesh(tm))
     throw Invalid_mesh_error("cgal_wm: '" + path + "' has non-triangular faces; triangulate it first");

@@ -4,10 +4,10 @@
 
 // File-system details behind io.h: temporary files that are renamed into place together (and
 // that a signal handler can remove), a guard that keeps CGAL's messages off std::cerr, and
-// checks made before a mesh file is handed to CGAL's readers. POSIX (mkstemp, fsync, sigaction).
+// the path helpers of the readers and writers (mesh_file_checks.h has the checks made before
+// a mesh file is handed to CGAL's readers). POSIX (mkstemp, fsync, sigaction).
 
 #include <cgal_wm/exceptions.h>
-#include <cgal_wm/internal/parse_number.h>
 
 #include <atomic>
 #include <mutex>
@@ -248,79 +248,6 @@ inline void install_temporary_removal()
     act.sa_flags = SA_RESETHAND;
     ::sigaction(s, &act, nullptr);
   }
-}
-
-// The element counts an OFF or PLY header announces (0, 0 when there is no such header or it
-// cannot be parsed here; CGAL's reader then judges the file). Throws Invalid_mesh_error for a
-// PLY header that CGAL's reader would mishandle (a property before any element, a vertex
-// coordinate that is neither float nor double).
-inline void header_counts(const std::string& path, const std::string& ext, std::uint64_t& nv, std::uint64_t& nf)
-{
-  nv = nf = 0;
-  std::ifstream in(path, std::ios::binary);
-  std::string tok, line;
-  if (ext == ".off") {
-    auto next = [&](std::string& t) {
-      while (in >> t) {
-        if (t[0] != '#') return true;
-        std::getline(in, line);
-      }
-      return false;
-    };
-    if (!next(tok) || tok.size() < 3 || tok.compare(tok.size() - 3, 3, "OFF") != 0) return;
-    if (!next(tok) || !parse_unsigned(tok, nv)) return nv = 0, void();
-    if (!next(tok) || !parse_unsigned(tok, nf)) return nv = nf = 0, void();
-  } else if (ext == ".ply") {
-    bool element = false;
-    std::string current; // the element the properties belong to
-    for (int i = 0; i < 1000 && std::getline(in, line) && line.rfind("end_header", 0) != 0; ++i) {
-      std::istringstream ls(line);
-      std::string kw, what, count;
-      std::uint64_t n = 0;
-      ls >> kw;
-      // CGAL's PLY reader appends a property to the last element without checking there is one
-      if (kw == "property" && !element)
-        throw Invalid_mesh_error("cgal_wm: '" + path + "' has a PLY property before any element");
-      // ... and reads a vertex coordinate of another type than float or double through a null
-      // pointer (found by fuzz_mesh)
-      std::string type, name;
-      if (kw == "property" && current == "vertex" && (ls >> type >> name) && (name == "x" || name == "y" || name == "z") &&
-          type != "float" && type != "float32" && type != "double" && type != "float64")
-        throw Invalid_mesh_error("cgal_wm: '" + path + "' has a PLY vertex coordinate '" + name + "' of type " + type +
-                                 " (only float and double are read)");
-      if (kw == "element") element = true, current.clear();
-      if (kw == "element" && (ls >> what >> count) && parse_unsigned(count, n)) {
-        current = what;
-        if (what == "vertex") nv = n;
-        if (what == "face") nf = n;
-      }
-    }
-  }
-}
-
-// Throws Io_error unless `path` is a readable regular file with a mesh extension, and
-// Invalid_mesh_error if its header announces more than the file can hold (at least 3 bytes
-// a vertex and 4 a face, the smallest binary encodings) or more than 2^32-2 elements.
-inline void check_readable_mesh_file(const std::string& path)
-{
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const auto st = fs::status(path, ec);
-  if (!fs::exists(st)) throw Io_error("cgal_wm: cannot read '" + path + "': no such file");
-  if (fs::is_directory(st)) throw Io_error("cgal_wm: cannot read '" + path + "': it is a directory");
-  if (!fs::is_regular_file(st)) throw Io_error("cgal_wm: cannot read '" + path + "': not a regular file");
-  if (!std::ifstream(path, std::ios::binary))
-    throw Io_error("cgal_wm: cannot read '" + path + "': " + errno_text(errno));
-  const std::string ext = file_extension(path);
-  if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".stl" && ext != ".ts")
-    throw Io_error("cgal_wm: cannot read '" + path + "': unknown extension (use .off, .obj, .ply, .stl or .ts)");
-  std::uint64_t nv = 0, nf = 0;
-  header_counts(path, ext, nv, nf);
-  const std::uint64_t size = fs::file_size(path, ec);
-  if (nv > UINT32_MAX - 2 || nf > UINT32_MAX - 2 || (!ec && 3 * nv + 4 * nf > size))
-    throw Invalid_mesh_error("cgal_wm: '" + path + "' announces " + std::to_string(nv) + " vertices and " +
-                             std::to_string(nf) + " faces, more than its " + std::to_string(size) +
-                             " bytes can hold");
 }
 
 } // namespace internal

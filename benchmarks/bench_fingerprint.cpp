@@ -41,46 +41,17 @@ using bench::seconds_since;
 
 const char* const usage_line = "usage: bench_fingerprint MESH [--loop K] [--copies C] [--open-loop]\n";
 
-// A non-negative integer of at most 9 digits, or nothing (std::stoul accepts "-3").
-bool parse_count(const std::string& s, std::size_t& out)
-{
-  if (s.empty() || s.size() > 9 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))
-    return false;
-  out = std::stoul(s);
-  return true;
-}
-
 } // namespace
 
 int main(int argc, char** argv)
 {
-  std::vector<std::string> positional;
   std::size_t loop = 0, copies = 10;
   bool open_loop = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << usage_line
-                << "  --loop K     Loop-subdivide the mesh K times first (default 0)\n"
-                   "  --copies C   buyers' copies to mark, at least 2 (default 10)\n"
-                   "  --open-loop  the paper's open-loop embedding (default: closed loop)\n";
-      return 0;
-    }
-    if ((a == "--loop" || a == "--copies") && i + 1 < argc) {
-      const std::string v = argv[++i];
-      std::size_t& target = a == "--loop" ? loop : copies;
-      if (!parse_count(v, target) || (a == "--loop" && target > 6) || (a == "--copies" && target < 2)) {
-        std::cerr << "bench_fingerprint: " << a
-                  << (a == "--loop" ? " needs an integer from 0 to 6" : " needs an integer of at least 2") << ", got '"
-                  << v << "'\n";
-        return 2;
-      }
-    } else if (a == "--open-loop") open_loop = true;
-    else if (!bench::take_positional("bench_fingerprint", a, usage_line, positional)) return 2;
-  }
-  if (!bench::exactly_one(positional, usage_line)) return 2;
-
-  try {
+  bench::Command_line cl("bench_fingerprint", usage_line);
+  cl.integer("--loop", loop, 0, 6, "  --loop K     Loop-subdivide the mesh K times first (default 0)\n")
+      .integer("--copies", copies, 2, 999999999, "  --copies C   buyers' copies to mark, at least 2 (default 10)\n")
+      .flag("--open-loop", open_loop, "  --open-loop  the paper's open-loop embedding (default: closed loop)\n");
+  return cl.run(argc, argv, [&](const std::vector<std::string>& positional) {
     Mesh mesh;
     cgal_wm::read_triangle_mesh(positional[0], mesh);
     if (loop) CGAL::Subdivision_method_3::Loop_subdivision(mesh, CGAL::parameters::number_of_iterations(int(loop)));
@@ -174,9 +145,5 @@ int main(int argc, char** argv)
     out["cross_max_correlation"] = cross_max;
     out["cross_min_p_value"] = cross_min_p;
     std::cout << out.dump() << std::endl;
-  } catch (const cgal_wm::Error& e) {
-    std::cerr << "bench_fingerprint: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+  });
 }

@@ -92,6 +92,12 @@ public:
       return true;
     });
   }
+  // An option without a value: `target` becomes true when it is given.
+  Command_line& flag(const char* name, bool& target, const char* help)
+  {
+    options_.push_back({name, help, "", nullptr, &target});
+    return *this;
+  }
   // A non-empty text.
   Command_line& text(const char* name, std::string& target, const char* help)
   {
@@ -114,7 +120,9 @@ public:
         return 0;
       }
       const auto it = std::find_if(options_.begin(), options_.end(), [&](const Option& o) { return o.name == a; });
-      if (it != options_.end() && i + 1 < argc) {
+      if (it != options_.end() && it->flag) {
+        *it->flag = true;
+      } else if (it != options_.end() && i + 1 < argc) {
         const std::string v = argv[++i];
         if (!it->read(v)) {
           std::cerr << program_ << ": " << a << " needs " << it->need << ", got '" << v << "'\n";
@@ -140,7 +148,8 @@ public:
 private:
   struct Option {
     std::string name, help, need;
-    std::function<bool(const std::string&)> read;
+    std::function<bool(const std::string&)> read; // for an option with a value
+    bool* flag = nullptr;                         // for an option without one
   };
   Command_line& add(const char* name, const char* help, std::string need, std::function<bool(const std::string&)> read)
   {

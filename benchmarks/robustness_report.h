@@ -247,9 +247,11 @@ inline std::string svg_plot(const json& all, const std::vector<Case>& cases)
   os << "<svg xmlns='http://www.w3.org/2000/svg' width='" << cols * W << "' height='" << rows * H + 30
      << "' font-family='sans-serif' font-size='10'>\n";
   int mi = 0;
-  for (const auto& m : all["meshes"])
-    os << "<text x='" << 10 + 110 * mi << "' y='" << rows * H + 20 << "' fill='" << colours[mi++ % 6] << "'>"
+  for (const auto& m : all["meshes"]) {
+    os << "<text x='" << 10 + 110 * mi << "' y='" << rows * H + 20 << "' fill='" << colours[mi % 6] << "'>"
        << m["mesh"].get<std::string>() << "</text>\n";
+    ++mi;
+  }
   for (std::size_t f = 0; f < families.size(); ++f) {
     const int x0 = int(f % cols) * W + 35, y0 = int(f / cols) * H + 20, w = W - 50, h = H - 60;
     const auto& mem = members[families[f]];

@@ -41,6 +41,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <utility>
@@ -54,8 +55,11 @@ namespace cgal_wm {
 /// \ingroup cgal_wm_informed
 /// The filter family searched and the decision rate. Every field has the documented default.
 struct Informed_detection_options {
-  /// Uniform Laplacian factors tried. Default {0.03, 0.1, 0.3, 0.5}.
-  std::vector<double> laplacian_lambdas{0.03, 0.1, 0.3, 0.5};
+  /// The default of `laplacian_lambdas`.
+  static constexpr double default_laplacian_lambdas[] = {0.03, 0.1, 0.3, 0.5};
+  /// Uniform Laplacian factors tried. Default `default_laplacian_lambdas`, {0.03, 0.1, 0.3, 0.5}.
+  std::vector<double> laplacian_lambdas =
+      std::vector<double>(std::begin(default_laplacian_lambdas), std::end(default_laplacian_lambdas));
   /// Also try Taubin smoothing with factors `taubin_lambda`, `taubin_mu`. Default true.
   bool taubin = true;
   double taubin_lambda = 0.5; ///< default 0.5

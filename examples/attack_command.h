@@ -164,6 +164,7 @@ inline int run_attack_request(const Attack_request& r)
   Attack_mesh in;
   cgal_wm::read_triangle_mesh(r.input, in);
   const auto& attack = cgal_wm::find_attack<Attack_mesh>(r.name);
+  cgal_wm::check_output_path(r.output, true); // before the work, which can take minutes
   const auto out = cgal_wm::run_attack(attack, in, r.args, r.seed);
   nlohmann::json j;
   j["attack"] = r.name;

@@ -304,6 +304,9 @@ int cmd_embed(const std::vector<std::string>& args)
   Clock clock;
   const Mesh mesh = read_mesh(original);
   check_watermarkable(mesh);
+  // before the work: a run that cannot write its outputs fails in a moment, not after minutes
+  cgal_wm::check_output_path(output, true);
+  cgal_wm::check_output_path(record_path);
   Progress progress(vm.count("quiet") > 0, mesh.number_of_vertices());
   const auto embedder = progress.step("building the pyramid", [&] { return cgal_wm::Watermark_embedder<Kernel>(mesh, opt); });
   auto result = progress.step("embedding", [&] {
@@ -400,13 +403,34 @@ json detection_json(const cgal_wm::Detection_result& d, double pfa, std::size_t 
   return j;
 }
 
+// The text report of one detection.
+void print_detection(const cgal_wm::Detection_result& d, double pfa, std::size_t dropped, const std::string& repaired)
+{
+  std::cout << (d.detected ? "DETECTED" : "not detected") << ": correlation " << d.correlation << " over " << d.bits
+            << " bits (" << d.erased << " erased), p-value " << d.p_value << ", threshold " << d.threshold
+            << " at false-positive rate " << pfa << "\n";
+  if (d.statistic != cgal_wm::Detection_statistic::sign)
+    std::cout << "statistic " << cgal_wm::statistic_name(d.statistic) << ": sign test p " << d.sign_p_value
+              << ", informed p " << d.informed_p_value << " (z " << d.informed_z << ", filter " << d.informed_filter
+              << ")\n";
+  if (dropped) std::cout << "dropped " << dropped << " suspect vertices with non-finite coordinates (treated as missing)\n";
+  if (!repaired.empty()) std::cout << "suspect " << repaired << "\n";
+  if (d.registered) std::cout << "registered: scale " << d.transform.scale << ", residual " << d.registration_residual << "\n";
+  if (d.resampled)
+    std::cout << "resampled: " << d.matched << " vertices matched, " << d.projected << " projected, " << d.missing
+              << " missing\n";
+  if (d.has_message)
+    std::cout << (d.message_valid ? "message: " + d.message : std::string("message: unreadable (CRC mismatch)")) << "\n";
+}
+
 int cmd_detect(const std::vector<std::string>& args)
 {
-  const std::string usage =
-      "cgal_wm detect ORIGINAL SUSPECT (--key-file FILE | --key KEY) --record FILE [--max-pfa P] [--statistic S] [--json]";
+  const std::string usage = "cgal_wm detect ORIGINAL SUSPECT... (--key-file FILE | --key KEY) --record FILE [--max-pfa P] "
+                            "[--statistic S] [--json]";
   po::options_description o("detect options (the key may also come from the environment variable CGAL_WM_KEY)");
   o.add_options()("original", po::value<std::string>()->required(), "the original (unmarked) mesh")(
-      "suspect", po::value<std::string>()->required(), "the mesh to test");
+      "suspect", po::value<std::vector<std::string>>()->required(),
+      "the meshes to test (several: the original's pyramid is built once for all)");
   add_key_options(o);
   o.add_options()("record", po::value<std::string>()->required(), "the record written by embed")(
       "max-pfa", po::value<std::string>()->default_value("1e-06"), "false-positive rate of the decision, in (0, 1)")(
@@ -417,7 +441,7 @@ int cmd_detect(const std::vector<std::string>& args)
       "an estimated smoothing filter) or combined (both, union bound; the default)")(
       "json", "print one JSON object on stdout");
   po::positional_options_description pos;
-  pos.add("original", 1).add("suspect", 1);
+  pos.add("original", 1).add("suspect", -1);
   const auto vm = parse("detect", args, o, pos, usage);
   cgal_wm::Copy_detection_options copy_options;
   copy_options.registration = !vm.count("no-registration");
@@ -430,45 +454,86 @@ int cmd_detect(const std::vector<std::string>& args)
   } catch (const cgal_wm::Error&) {
     throw Usage_error("detect: --statistic takes sign, informed or combined");
   }
+  const auto suspects = vm["suspect"].as<std::vector<std::string>>();
+  const std::string original_path = vm["original"].as<std::string>();
 
   Clock clock;
   const auto record = read_record_file(vm["record"].as<std::string>(), key);
-  const Mesh original = read_mesh(vm["original"].as<std::string>());
+  const Mesh original = read_mesh(original_path);
   cgal_wm::internal::check_input_mesh(original);
+  const bool batch = suspects.size() > 1;
+  // One suspect: its errors are the command's. Several: each is read when its turn comes, and
+  // one that cannot be read or tested is reported and skipped.
   std::size_t dropped = 0;
   std::string repaired;
-  Mesh suspect = read_suspect_mesh(vm["suspect"].as<std::string>(), dropped, repaired);
-  check_suspect(suspect);
+  Mesh first;
+  if (!batch) {
+    first = read_suspect_mesh(suspects.front(), dropped, repaired);
+    check_suspect(first);
+  }
   Progress progress(vm.count("quiet") > 0, original.number_of_vertices());
   auto detector =
       progress.step("rebuilding the original's pyramid", [&] { return cgal_wm::Watermark_detector<Kernel>(original, record); });
   detector.set_statistic(statistic);
-  const auto d = progress.step("detecting", [&] { return detector.detect_copy(original, suspect, key, pfa, copy_options); });
+  if (!batch) {
+    const auto d = progress.step("detecting", [&] { return detector.detect_copy(original, first, key, pfa, copy_options); });
+    if (vm.count("json")) {
+      json j = detection_json(d, pfa, dropped);
+      j["suspect_repairs"] = repaired.empty() ? json(nullptr) : json(repaired);
+      j["seconds"] = clock.seconds();
+      print_json(j);
+    } else {
+      print_detection(d, pfa, dropped, repaired);
+    }
+    return d.detected ? 0 : 1;
+  }
 
+  json results = json::array();
+  std::size_t detected = 0, failed = 0;
+  for (const auto& path : suspects) {
+    json j;
+    Clock one;
+    try {
+      dropped = 0;
+      repaired.clear();
+      Mesh suspect = read_suspect_mesh(path, dropped, repaired);
+      check_suspect(suspect);
+      const auto d =
+          progress.step("detecting " + path, [&] { return detector.detect_copy(original, suspect, key, pfa, copy_options); });
+      detected += d.detected ? 1 : 0;
+      if (vm.count("json")) {
+        j = detection_json(d, pfa, dropped);
+        j["suspect_repairs"] = repaired.empty() ? json(nullptr) : json(repaired);
+      } else {
+        std::cout << path << ": ";
+        print_detection(d, pfa, dropped, repaired);
+      }
+    } catch (const cgal_wm::Error& e) {
+      ++failed;
+      if (vm.count("json")) j["error"] = e.what();
+      else std::cout << path << ": not tested: " << e.what() << "\n";
+    }
+    if (vm.count("json")) {
+      j["suspect"] = path;
+      j["seconds"] = one.seconds();
+      results.push_back(j);
+    }
+  }
   if (vm.count("json")) {
-    json j = detection_json(d, pfa, dropped);
-    j["suspect_repairs"] = repaired.empty() ? json(nullptr) : json(repaired);
+    json j;
+    j["original"] = original_path;
+    j["suspects"] = suspects.size();
+    j["suspects_detected"] = detected;
+    j["suspects_not_tested"] = failed;
+    j["results"] = results;
     j["seconds"] = clock.seconds();
     print_json(j);
   } else {
-    std::cout << (d.detected ? "DETECTED" : "not detected") << ": correlation " << d.correlation << " over " << d.bits
-              << " bits (" << d.erased << " erased), p-value " << d.p_value << ", threshold " << d.threshold
-              << " at false-positive rate " << pfa << "\n";
-    if (d.statistic != cgal_wm::Detection_statistic::sign)
-      std::cout << "statistic " << cgal_wm::statistic_name(d.statistic) << ": sign test p " << d.sign_p_value
-                << ", informed p " << d.informed_p_value << " (z " << d.informed_z << ", filter " << d.informed_filter
-                << ")\n";
-    if (dropped)
-      std::cout << "dropped " << dropped << " suspect vertices with non-finite coordinates (treated as missing)\n";
-    if (!repaired.empty()) std::cout << "suspect " << repaired << "\n";
-    if (d.registered) std::cout << "registered: scale " << d.transform.scale << ", residual " << d.registration_residual << "\n";
-    if (d.resampled)
-      std::cout << "resampled: " << d.matched << " vertices matched, " << d.projected << " projected, " << d.missing
-                << " missing\n";
-    if (d.has_message)
-      std::cout << (d.message_valid ? "message: " + d.message : std::string("message: unreadable (CRC mismatch)")) << "\n";
+    std::cout << detected << " of " << suspects.size() << " suspects detected";
+    if (failed) std::cout << ", " << failed << " not tested";
+    std::cout << "\n";
   }
-  return d.detected ? 0 : 1;
+  return failed ? 3 : detected == suspects.size() ? 0 : 1;
 }
 
 int cmd_info(const std::vector<std::string>& args)
@@ -527,7 +592,7 @@ int CGAL_WM_MAIN(int argc, char** argv)
   cgal_wm::remove_temporary_files_on_signals();
   const std::string top = "usage: cgal_wm VERB ...\n"
                           "  embed   ORIGINAL OUTPUT --key-file FILE [...]   mark a copy\n"
-                          "  detect  ORIGINAL SUSPECT --key-file FILE --record FILE [...]   test a copy (exit 0 = detected)\n"
+                          "  detect  ORIGINAL SUSPECT... --key-file FILE --record FILE [...]   test copies (exit 0 = all detected)\n"
                           "  attack  NAME INPUT OUTPUT [--PARAMETER V ...] [--seed S]   damage a copy (attack --list)\n"
                           "  fingerprint ORIGINAL --keys FILE --out-dir DIR [--jobs N] [--shard I/N]   a marked copy per key\n"
                           "  info    MESH   describe a mesh\n"

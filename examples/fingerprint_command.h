@@ -251,6 +251,8 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
   Fingerprint_mesh original;
   cgal_wm::read_triangle_mesh(r.original, original);
   const std::string ext = cgal_wm::internal::file_extension(r.original);
+  // a directory where no copy can be written fails now, not after the pyramid
+  cgal_wm::check_output_path((fs::path(r.out_dir) / ("copy" + ext)).string(), true);
 
   std::vector<Fingerprint_copy> copies(keys.size());
   std::vector<std::string> mesh_paths(keys.size());

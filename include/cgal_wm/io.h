@@ -69,6 +69,25 @@ inline void write_files_atomically(const std::vector<Output_file>& files)
 }
 
 /// \ingroup cgal_wm_io
+/// Checks, before any work is done, that `write_files_atomically()` could create a file at
+/// `path` now: a file name (not a directory) in an existing directory where this process can
+/// create files, found by creating and removing an empty temporary file there (so that
+/// permissions, read-only file systems and full inode tables are seen as the writer will see
+/// them). With `mesh`, the extension must also be one `write_mesh()` knows. Nothing is left
+/// behind, and an existing file at `path` is not touched.
+/// \throws Io_error naming the file and the reason.
+inline void check_output_path(const std::string& path, bool mesh = false)
+{
+  if (mesh) {
+    const std::string e = internal::file_extension(path);
+    if (e != ".off" && e != ".obj" && e != ".ply" && e != ".stl" && e != ".ts")
+      throw Io_error("cgal_wm: cannot write a mesh as '" + path + "' (use .off, .obj, .ply, .stl or .ts)");
+  }
+  internal::Temporary_files probe;
+  probe.create(path, std::string());
+}
+
+/// \ingroup cgal_wm_io
 /// Makes SIGINT, SIGTERM, SIGHUP and SIGQUIT remove the temporary files of the
 /// `write_files_atomically()` calls under way, after which the signal ends the process as it
 /// would have without it (same exit status, core dump for SIGQUIT). Only the signals whose

@@ -85,6 +85,11 @@ ln -s original.off link.off
 refused "output is a link to the original" "$tool" embed original.off link.off --key k1
 refused "record in a missing directory (no mesh left)" "${E[@]}" --record nodir/out.rec
 refused "output in a missing directory" "$tool" embed original.off nodir/out.off --key k1 --quiet
+# without --quiet, progress lines would show that the pyramid was built before the failure
+refused "an unwritable output fails before the work" "$tool" embed original.off nodir/out.off --key k1
+refused "an unwritable record fails before the work" "$tool" embed original.off out.off --key k1 --record nodir/r
+refused "an unknown output format fails before the work" "$tool" embed original.off out.xyz --key k1
+refused "attack output in a missing directory" "$tool" attack noise original.off nodir/out.off --amplitude 0.001
 refused "output with an unknown extension" "$tool" embed original.off out.xyz --key k1 --quiet
 refused "output is a directory" "$tool" embed original.off adir --key k1 --record r.rec --quiet
 

@@ -92,6 +92,20 @@ s=$(status_of "$tool" attack crop "$work/marked.off" "$work/cropped.off" --side 
 check "attack crop exits 0" test "$s" -eq 0
 s=$(status_of "$tool" detect "$work/original.off" "$work/cropped.off" --key k1 --record "$work/marked.off.wmrec" --json)
 check "cropped copy detected" test "$s" -eq 0
+# several suspects: one pyramid build, one result each, exit 0 only when all are detected
+s=$(status_of "$tool" detect "$work/original.off" "$work/moved.off" "$work/cropped.off" --key k1 --record "$work/marked.off.wmrec" --json)
+check "batch detect of two marked copies exits 0" test "$s" -eq 0
+check "batch detect counts the suspects" grep -q '"suspects":2' "$work/out"
+check "batch detect counts the detected" grep -q '"suspects_detected":2' "$work/out"
+check "batch detect names each suspect" grep -q "\"suspect\":\"$work/cropped.off\"" "$work/out"
+s=$(status_of "$tool" detect "$work/original.off" "$work/moved.off" "$work/original.off" --key k1 --record "$work/marked.off.wmrec")
+check "batch detect with an unmarked suspect exits 1" test "$s" -eq 1
+check "batch detect prints a result line a suspect" test "$(grep -c '^/.*: \(DETECTED\|not detected\):' "$work/out")" -eq 2
+check "batch detect prints the count" grep -q '^1 of 2 suspects detected$' "$work/out"
+s=$(status_of "$tool" detect "$work/original.off" "$work/missing.off" "$work/moved.off" --key k1 --record "$work/marked.off.wmrec" --json)
+check "batch detect with an unreadable suspect exits 3" test "$s" -eq 3
+check "batch detect reports the unreadable suspect" grep -q '"error":"cgal_wm: cannot read' "$work/out"
+check "batch detect still tests the others" grep -q '"suspects_detected":1' "$work/out"
 for bad in "crop --side w+" "simplify --keep 0" "simplify --keep 1.5" "laplacian --lambda 2" "crop --fraction 1 --side x-"; do
   # shellcheck disable=SC2086
   s=$(status_of "$tool" attack ${bad%% *} "$work/marked.off" "$work/bad.off" ${bad#* })

@@ -232,8 +232,7 @@ Mesh read_suspect_mesh(const std::string& path, std::size_t& dropped, std::strin
     dropped = drop_non_finite_vertices(m);
     return m;
   } catch (const cgal_wm::Invalid_mesh_error&) {
-    // The header checks run again first: they guard CGAL's readers against hostile files.
-    cgal_wm::internal::check_readable_mesh_file(path);
+    // read_suspect() runs the same size checks first: a hostile file fails there again
   }
   m.clear();
   const auto r = [&] {

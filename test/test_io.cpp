@@ -181,6 +181,53 @@ TEST_CASE("polygon soups are written atomically in every format", "[io]")
   CHECK(dir.entries() == 5);
 }
 
+// The readers and writers silence CGAL's messages by swapping std::cerr's buffer, which is
+// global: unsynchronised, two threads could each restore the other's buffer and leave std::cerr
+// on a destroyed one (a crash at exit). Four threads read and write meshes at once; everything
+// written must be whole, nothing temporary left, and std::cerr must still be its own afterwards.
+TEST_CASE("meshes are read and written from several threads at once", "[io][threads]")
+{
+  const Scratch_dir dir;
+  const Mesh head = test::load("head");
+  const std::string source = dir / "head.off";
+  cgal_wm::write_mesh_atomically(source, head);
+  auto* const cerr_buffer = std::cerr.rdbuf();
+  constexpr int threads = 4, rounds = 6;
+  std::vector<std::string> failures(threads);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      try {
+        for (int r = 0; r < rounds; ++r) {
+          Mesh m;
+          cgal_wm::read_triangle_mesh(source, m);
+          const std::string out = dir / ("t" + std::to_string(t) + (r % 2 ? ".ply" : ".off"));
+          cgal_wm::write_files_atomically({{out, [&](std::ostream& os) { cgal_wm::write_mesh(os, out.substr(out.size() - 4), m); }},
+                                           {out + ".txt", [&](std::ostream& os) { os << m.number_of_faces(); }}});
+          try { // a failing reader, whose CGAL messages go to the silenced buffer
+            Mesh bad;
+            cgal_wm::read_triangle_mesh(dir / "missing.off", bad);
+          } catch (const cgal_wm::Io_error&) {
+          }
+        }
+      } catch (const std::exception& e) {
+        failures[std::size_t(t)] = e.what();
+      }
+    });
+  for (auto& th : pool) th.join();
+  for (const auto& f : failures) CHECK(f.empty());
+  CHECK(std::cerr.rdbuf() == cerr_buffer);
+  for (int t = 0; t < threads; ++t)
+    for (const char* ext : {".off", ".ply"}) {
+      const std::string out = dir / ("t" + std::to_string(t) + ext);
+      Mesh back;
+      cgal_wm::read_triangle_mesh(out, back);
+      CHECK(back.number_of_faces() == head.number_of_faces());
+      CHECK(slurp(out + ".txt") == std::to_string(head.number_of_faces()));
+    }
+  CHECK(dir.entries() == 1 + 4 * threads); // head.off and each thread's two meshes and two texts
+}
+
 TEST_CASE("a legal 250-character file name can be written", "[io]")
 {
   const Scratch_dir dir;

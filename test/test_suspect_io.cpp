@@ -150,7 +150,13 @@ TEST_CASE("suspect files: OFF and OBJ soups are read and repaired, bad files are
   CHECK(num_faces(m) == 2);
   CHECK(r.duplicate_triangles == 2); // equal quads triangulate alike
   CHECK_THROWS_AS(cgal_wm::read_suspect("no_such_suspect.off", m), cgal_wm::Io_error);
-  CHECK_THROWS_AS(cgal_wm::read_suspect(bad, m), cgal_wm::Io_error);
+  CHECK_THROWS_AS(cgal_wm::read_suspect(bad, m), cgal_wm::Invalid_mesh_error);
+  // the reader's size checks apply to suspects too: this face asks for 8e13 bytes
+  {
+    std::ofstream h(bad);
+    h << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n9999999999999 0 1 2\n";
+  }
+  CHECK_THROWS_WITH(cgal_wm::read_suspect(bad, m), Catch::Contains("a face of 9999999999999 vertices"));
   std::remove(off.c_str());
   std::remove(obj.c_str());
   std::remove(bad.c_str());

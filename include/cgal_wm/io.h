@@ -192,6 +192,48 @@ inline void write_text_atomically(const std::string& path, const std::string& te
 }
 
 /// \ingroup cgal_wm_io
+/// Reads a polygon soup from `path` with CGAL's reader for its extension (.off, .obj, .ply,
+/// .stl, .ts), after checking what the file announces as `read_triangle_mesh()` does: OFF and
+/// PLY element counts, OFF face sizes and PLY list lengths against the file's size, GOCAD
+/// vertex numbers against 2^30. Face indices are not checked against the points (a repair may
+/// want to drop such faces). CGAL's messages do not reach `std::cerr`.
+/// \tparam PointRange a random-access container of points CGAL's readers can fill
+///   (`std::vector` of a kernel's `Point_3`).
+/// \throws Io_error if the path is missing, a directory or unreadable, or has another
+///   extension; Invalid_mesh_error if a size it announces is beyond the file, or if CGAL's
+///   reader refuses it.
+template <typename PointRange>
+void read_checked_polygon_soup(const std::string& path, PointRange& points,
+                               std::vector<std::vector<std::size_t>>& polygons)
+{
+  internal::check_readable_mesh_file(path);
+  points.clear();
+  polygons.clear();
+  std::vector<internal::Bounded_polygon> read;
+  bool ok = false;
+  {
+    const internal::Silence_cerr quiet;
+    try {
+      // no face can have more indices than the file has bytes
+      const internal::Polygon_size_limit limit(std::size_t(std::filesystem::file_size(path)) + 1);
+      ok = CGAL::IO::read_polygon_soup(path, points, read);
+    } catch (const Error&) {
+      throw;
+    } catch (const internal::Oversized_face& f) {
+      throw Invalid_mesh_error("cgal_wm: '" + path + "' has a face of " + std::to_string(f.size) +
+                               " vertices, more than the file can hold");
+    } catch (const std::bad_alloc&) {
+      throw Invalid_mesh_error("cgal_wm: '" + path + "' is too large to read");
+    } catch (const std::exception& e) {
+      throw Invalid_mesh_error("cgal_wm: '" + path + "' could not be read: " + e.what());
+    }
+  }
+  if (!ok) throw Invalid_mesh_error("cgal_wm: '" + path + "' could not be read as a polygon soup (malformed file)");
+  polygons.reserve(read.size());
+  for (auto& p : read) polygons.push_back(std::move(static_cast<std::vector<std::size_t>&>(p)));
+}
+
+/// \ingroup cgal_wm_io
 /// Reads a triangle mesh from `path`; the format follows the extension (.off, .obj, .ply,
 /// .stl, .ts), as in `CGAL::IO::read_polygon_mesh()`: the file is read as a polygon soup by
 /// CGAL's reader for the format, and the mesh is built from the soup the way CGAL's mesh readers
@@ -209,30 +251,10 @@ void read_triangle_mesh(const std::string& path, TriangleMesh& tm)
   using vertex_descriptor = typename boost::graph_traits<TriangleMesh>::vertex_descriptor;
   using Point = typename boost::property_traits<
       typename boost::property_map<TriangleMesh, CGAL::vertex_point_t>::type>::value_type;
-  internal::check_readable_mesh_file(path);
-  clear(tm);
   std::vector<CGAL::Simple_cartesian<double>::Point_3> points;
-  std::vector<internal::Bounded_polygon> polygons;
-  bool ok = false;
-  {
-    const internal::Silence_cerr quiet;
-    try {
-      // no face can have more indices than the file has bytes
-      const internal::Polygon_size_limit limit(std::size_t(std::filesystem::file_size(path)) + 1);
-      ok = CGAL::IO::read_polygon_soup(path, points, polygons);
-    } catch (const Error&) {
-      throw;
-    } catch (const internal::Oversized_face& f) {
-      throw Invalid_mesh_error("cgal_wm: '" + path + "' has a face of " + std::to_string(f.size) +
-                               " vertices, more than the file can hold");
-    } catch (const std::bad_alloc&) {
-      throw Invalid_mesh_error("cgal_wm: '" + path + "' is too large to read");
-    } catch (const std::exception& e) {
-      throw Invalid_mesh_error("cgal_wm: '" + path + "' could not be read: " + e.what());
-    }
-  }
-  if (!ok)
-    throw Invalid_mesh_error("cgal_wm: '" + path + "' could not be read as a polygon mesh (malformed file)");
+  std::vector<std::vector<std::size_t>> polygons;
+  read_checked_polygon_soup(path, points, polygons);
+  clear(tm);
   // CGAL's mesh builders index their vertex array with the faces' indices unchecked
   for (const auto& polygon : polygons)
     for (std::size_t i : polygon)

@@ -170,21 +170,19 @@ Suspect_repair_report suspect_from_soup(std::vector<Point> points, std::vector<s
 }
 
 /// \ingroup cgal_wm_io
-/// Reads any file CGAL reads as a polygon soup (.off, .obj, .ply, .stl, .ts by extension) and
-/// repairs it with `suspect_from_soup()`.
-/// \throws Io_error if the file is missing or cannot be parsed, Invalid_mesh_error when it
-///   holds no usable triangle.
+/// Reads any file CGAL reads as a polygon soup (.off, .obj, .ply, .stl, .ts by extension), with
+/// the checks of `read_checked_polygon_soup()`, and repairs it with `suspect_from_soup()`.
+/// \throws Io_error if the file is missing, unreadable or of another extension,
+///   Invalid_mesh_error if it cannot be parsed, announces more than it holds, or holds no
+///   usable triangle.
 template <typename TriangleMesh>
 Suspect_repair_report read_suspect(const std::string& path, TriangleMesh& tm)
 {
   using Point = typename boost::property_traits<
       typename boost::property_map<TriangleMesh, CGAL::vertex_point_t>::type>::value_type;
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw Io_error("cgal_wm: cannot read '" + path + "': no such file");
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> polygons;
-  if (!CGAL::IO::read_polygon_soup(path, points, polygons))
-    throw Io_error("cgal_wm: '" + path + "' could not be parsed as a polygon soup (unknown extension or malformed file)");
+  read_checked_polygon_soup(path, points, polygons);
   return suspect_from_soup(std::move(points), std::move(polygons), tm);
 }
 

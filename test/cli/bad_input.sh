@@ -43,6 +43,9 @@ printf 'OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n' >zeroedge.of
 printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n' >index.ply
 # found by fuzz_mesh: a negative real face index (undefined behaviour in CGAL's OFF scanner)
 printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -3.59\n' >negative_index.off
+# found by fuzz_mesh in CI: a face announcing 10^13 vertices (CGAL's reader allocated them)
+printf 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n9999999999999 0 1 2\n' >bigface.off
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uint int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n' >biglist.ply
 # found by fuzz_mesh: a PLY property before any element (an empty vector's back() in CGAL's reader)
 printf 'ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\nend_header\n0\n' >property_first.ply
 # found by fuzz_mesh: a vertex coordinate of an integer type (a null pointer in CGAL's reader)
@@ -63,8 +66,12 @@ sed 's/^marked .*/marked many/' marked.off.wmrec >word.wmrec
 sums="$(cksum original.off marked.off marked.off.wmrec)"
 
 E=("$tool" embed original.off out.off --key k1 --quiet)
-for m in big.off tiny.off collinear.off identical.off nan.ply huge.off zeroedge.off index.ply negative_index.off property_first.ply uint16.ply adir missing.off; do
+for m in big.off tiny.off collinear.off identical.off nan.ply huge.off zeroedge.off index.ply negative_index.off property_first.ply uint16.ply bigface.off biglist.ply adir missing.off; do
   refused "embed $m" "$tool" embed "$m" out.off --key k1 --quiet
+done
+# a suspect that is not a mesh is read again as a soup to be repaired: the same checks apply
+for m in huge.off bigface.off biglist.ply; do
+  refused "detect suspect $m" "$tool" detect original.off "$m" --key k1 --record marked.off.wmrec --quiet
 done
 for o in "--strength inf" "--strength 1e308" "--strength 0" "--strength -1" "--rms inf" "--rms nan" "--rms 0" \
          "--rms -0.001" "--bits -5" "--bits 0" "--bits 1e3" "--bits 18446744073709551617" "--coarse 0" \

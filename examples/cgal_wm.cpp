@@ -218,27 +218,22 @@ std::size_t drop_non_finite_vertices(Mesh& m)
   return before - m.number_of_vertices();
 }
 
-// The checks a suspect must pass to be registered: finite coordinates (after dropping) within
-// the library's magnitude limit and a non-zero extent.
-// A suspect as it comes: a valid triangle mesh is read as such (non-finite vertices dropped);
-// anything else the file holds as a polygon soup (non-manifold edges or vertices, polygons,
-// duplicated faces, several components...) is repaired into one. Sets `dropped` to the vertices
-// with non-finite coordinates and `repaired` to what the repair changed (empty when nothing).
+// A suspect as it comes, parsed once: a valid triangle mesh is read as such (non-finite
+// vertices dropped); anything else the file holds as a polygon soup (non-manifold edges or
+// vertices, polygons, duplicated faces, several components...) is repaired into one. Sets
+// `dropped` to the vertices with non-finite coordinates and `repaired` to what the repair
+// changed (empty when the file was a valid mesh).
 Mesh read_suspect_mesh(const std::string& path, std::size_t& dropped, std::string& repaired)
 {
   Mesh m;
-  try {
-    cgal_wm::read_triangle_mesh(path, m);
-    dropped = drop_non_finite_vertices(m);
-    return m;
-  } catch (const cgal_wm::Invalid_mesh_error&) {
-    // read_suspect() runs the same size checks first: a hostile file fails there again
-  }
-  m.clear();
   const auto r = [&] {
     const cgal_wm::internal::Silence_cerr quiet;
-    return cgal_wm::read_suspect(path, m);
+    return cgal_wm::read_suspect(path, m, cgal_wm::Suspect_reading::keep_valid_mesh);
   }();
+  if (r.kept_as_mesh) {
+    dropped = drop_non_finite_vertices(m);
+    return m;
+  }
   dropped = r.non_finite_points;
   std::ostringstream os;
   os << "read as a polygon soup of " << r.input_points << " points and " << r.input_polygons << " polygons: ";

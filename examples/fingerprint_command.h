@@ -224,6 +224,7 @@ inline void run_fingerprint_jobs(const cgal_wm::Watermark_embedder<Fingerprint_k
       }
       const std::size_t done = ++finished;
       const std::lock_guard<std::mutex> lock(report);
+      const cgal_wm::internal::Cerr_lock cerr_free; // not while another thread silences std::cerr
       if (c.status == "failed") std::cerr << "cgal_wm: fingerprint: " << c.name << " (key line " << k + 1 << "): " << c.error << "\n";
       const auto now = std::chrono::steady_clock::now();
       if (!r.quiet && (done == todo.size() || now - last > std::chrono::seconds(1))) {

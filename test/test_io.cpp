@@ -184,7 +184,8 @@ TEST_CASE("polygon soups are written atomically in every format", "[io]")
 // The readers and writers silence CGAL's messages by swapping std::cerr's buffer, which is
 // global: unsynchronised, two threads could each restore the other's buffer and leave std::cerr
 // on a destroyed one (a crash at exit). Four threads read and write meshes at once; everything
-// written must be whole, nothing temporary left, and std::cerr must still be its own afterwards.
+// written must be whole, nothing temporary left, and std::cerr must still be its own afterwards;
+// a fifth thread reports progress on std::cerr under Cerr_lock, and every line must arrive.
 TEST_CASE("meshes are read and written from several threads at once", "[io][threads]")
 {
   const Scratch_dir dir;
@@ -192,6 +193,8 @@ TEST_CASE("meshes are read and written from several threads at once", "[io][thre
   const std::string source = dir / "head.off";
   cgal_wm::write_mesh_atomically(source, head);
   auto* const cerr_buffer = std::cerr.rdbuf();
+  std::ostringstream sink; // std::cerr while the threads run
+  std::cerr.rdbuf(sink.rdbuf());
   constexpr int threads = 4, rounds = 6;
   std::vector<std::string> failures(threads);
   std::vector<std::thread> pool;
@@ -214,7 +217,21 @@ TEST_CASE("meshes are read and written from several threads at once", "[io][thre
         failures[std::size_t(t)] = e.what();
       }
     });
+  // a progress reporter beside them: under Cerr_lock none of its lines lands in a silenced buffer
+  constexpr int lines = 200;
+  std::thread reporter([] {
+    for (int k = 0; k < lines; ++k) {
+      const cgal_wm::internal::Cerr_lock lock;
+      std::cerr << "progress " << k << "\n";
+    }
+  });
   for (auto& th : pool) th.join();
+  reporter.join();
+  std::cerr.rdbuf(cerr_buffer);
+  int seen = 0;
+  std::istringstream back_lines(sink.str());
+  for (std::string line; std::getline(back_lines, line);) seen += line == "progress " + std::to_string(seen);
+  CHECK(seen == lines);
   for (const auto& f : failures) CHECK(f.empty());
   CHECK(std::cerr.rdbuf() == cerr_buffer);
   for (int t = 0; t < threads; ++t)

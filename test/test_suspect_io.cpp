@@ -157,9 +157,51 @@ TEST_CASE("suspect files: OFF and OBJ soups are read and repaired, bad files are
     h << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n9999999999999 0 1 2\n";
   }
   CHECK_THROWS_WITH(cgal_wm::read_suspect(bad, m), Catch::Contains("a face of 9999999999999 vertices"));
+  CHECK_THROWS_WITH(cgal_wm::read_suspect(bad, m, cgal_wm::Suspect_reading::keep_valid_mesh),
+                    Catch::Contains("a face of 9999999999999 vertices"));
+  // keep_valid_mesh repairs what is not a valid triangle mesh exactly as the default does
+  r = cgal_wm::read_suspect(off, m, cgal_wm::Suspect_reading::keep_valid_mesh);
+  CHECK_FALSE(r.kept_as_mesh);
+  CHECK(r.merged_points == 2);
+  CHECK(num_faces(m) == 4);
   std::remove(off.c_str());
   std::remove(obj.c_str());
   std::remove(bad.c_str());
+}
+
+TEST_CASE("keep_valid_mesh builds a valid mesh as read_triangle_mesh() does, duplicate points kept",
+          "[suspect_io][io]")
+{
+  // two triangles on the four corners of a square, one corner written twice (a seam): a valid
+  // mesh with a boundary; the default reading merges the two copies, keep_valid_mesh does not
+  const std::string path = "suspect_valid_seam.off";
+  {
+    std::ofstream f(path);
+    f << "OFF\n5 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n1 1 0\n3 0 1 2\n3 0 4 3\n";
+  }
+  Mesh kept, read, repaired;
+  const auto r = cgal_wm::read_suspect(path, kept, cgal_wm::Suspect_reading::keep_valid_mesh);
+  cgal_wm::read_triangle_mesh(path, read);
+  CHECK(r.kept_as_mesh);
+  CHECK(r.vertices == 5);
+  CHECK(r.faces == 2);
+  REQUIRE(num_vertices(kept) == num_vertices(read));
+  REQUIRE(num_faces(kept) == num_faces(read));
+  auto vr = vertices(read).first;
+  for (auto v : vertices(kept)) CHECK(kept.point(v) == read.point(*vr++));
+  auto fr = faces(read).first;
+  for (auto f : faces(kept)) {
+    auto hr = halfedge(*fr++, read);
+    for (auto h : CGAL::halfedges_around_face(halfedge(f, kept), kept)) {
+      CHECK(std::size_t(target(h, kept)) == std::size_t(target(hr, read)));
+      hr = next(hr, read);
+    }
+  }
+  const auto d = cgal_wm::read_suspect(path, repaired);
+  CHECK_FALSE(d.kept_as_mesh);
+  CHECK(d.merged_points == 1);
+  CHECK(num_vertices(repaired) == 4);
+  std::remove(path.c_str());
 }
 
 TEST_CASE("a marked copy made non-manifold is read and detected", "[suspect_io][watermark]")

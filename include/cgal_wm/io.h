@@ -79,9 +79,8 @@ inline void write_files_atomically(const std::vector<Output_file>& files)
 inline void check_output_path(const std::string& path, bool mesh = false)
 {
   if (mesh) {
-    const std::string e = internal::file_extension(path);
-    if (e != ".off" && e != ".obj" && e != ".ply" && e != ".stl" && e != ".ts")
-      throw Io_error("cgal_wm: cannot write a mesh as '" + path + "' (use .off, .obj, .ply, .stl or .ts)");
+    if (!internal::is_mesh_extension(internal::file_extension(path)))
+      throw Io_error("cgal_wm: cannot write a mesh as '" + path + "' (" + internal::mesh_extension_hint + ")");
   }
   internal::Temporary_files probe;
   probe.create(path, std::string());
@@ -127,7 +126,7 @@ void write_mesh(std::ostream& os, const std::string& ext, const TriangleMesh& tm
   } else if (e == ".ts") {
     ok = CGAL::IO::write_GOCAD(os, tm, np);
   } else {
-    throw Io_error("cgal_wm: cannot write a mesh as '" + ext + "' (use .off, .obj, .ply, .stl or .ts)");
+    throw Io_error("cgal_wm: cannot write a mesh as '" + ext + "' (" + internal::mesh_extension_hint + ")");
   }
   if (!ok) throw Io_error("cgal_wm: the " + e + " writer failed (" + quiet.first_line() + ")");
 }
@@ -167,7 +166,7 @@ void write_polygon_soup(std::ostream& os, const std::string& ext, const PointRan
   } else if (e == ".ts") {
     ok = CGAL::IO::write_GOCAD(os, points, polygons, np);
   } else {
-    throw Io_error("cgal_wm: cannot write a polygon soup as '" + ext + "' (use .off, .obj, .ply, .stl or .ts)");
+    throw Io_error("cgal_wm: cannot write a polygon soup as '" + ext + "' (" + internal::mesh_extension_hint + ")");
   }
   if (!ok) throw Io_error("cgal_wm: the " + e + " writer failed (" + quiet.first_line() + ")");
 }
@@ -233,27 +232,18 @@ void read_checked_polygon_soup(const std::string& path, PointRange& points,
   for (auto& p : read) polygons.push_back(std::move(static_cast<std::vector<std::size_t>&>(p)));
 }
 
-/// \ingroup cgal_wm_io
-/// Reads a triangle mesh from `path`; the format follows the extension (.off, .obj, .ply,
-/// .stl, .ts), as in `CGAL::IO::read_polygon_mesh()`: the file is read as a polygon soup by
-/// CGAL's reader for the format, and the mesh is built from the soup the way CGAL's mesh readers
-/// build it (the vertices in file order, then each face with `CGAL::Euler::add_face()`). What
-/// the file announces is checked before CGAL allocates or loops for it: OFF and PLY element
-/// counts, OFF face sizes and PLY list lengths against the file's size, GOCAD vertex numbers
-/// against 2^30; face indices are checked against the vertices read.
-/// \tparam TriangleMesh a model of `MutableFaceGraph` whose vertex points can be built from
-///   three `double`s.
-/// \throws Io_error if the path is missing, a directory or unreadable, and Invalid_mesh_error
-///   if it holds no triangle mesh (malformed, empty, non-manifold, or with non-triangular faces).
-template <typename TriangleMesh>
-void read_triangle_mesh(const std::string& path, TriangleMesh& tm)
+namespace internal {
+
+// Builds `tm` from a soup read by read_checked_polygon_soup() the way CGAL's mesh readers build
+// a mesh (the vertices in order, then each face with Euler::add_face()). Invalid_mesh_error,
+// naming `path`, when the soup is not a valid triangle mesh; `tm` is then left empty.
+template <typename PointRange, typename TriangleMesh>
+void triangle_mesh_from_checked_soup(const std::string& path, const PointRange& points,
+                                     const std::vector<std::vector<std::size_t>>& polygons, TriangleMesh& tm)
 {
   using vertex_descriptor = typename boost::graph_traits<TriangleMesh>::vertex_descriptor;
   using Point = typename boost::property_traits<
       typename boost::property_map<TriangleMesh, CGAL::vertex_point_t>::type>::value_type;
-  std::vector<CGAL::Simple_cartesian<double>::Point_3> points;
-  std::vector<std::vector<std::size_t>> polygons;
-  read_checked_polygon_soup(path, points, polygons);
   clear(tm);
   // CGAL's mesh builders index their vertex array with the faces' indices unchecked
   for (const auto& polygon : polygons)
@@ -281,9 +271,37 @@ void read_triangle_mesh(const std::string& path, TriangleMesh& tm)
     clear(tm);
     throw Invalid_mesh_error("cgal_wm: '" + path + "' could not be read as a polygon mesh (a non-manifold surface)");
   }
-  if (faces(tm).first == faces(tm).second) throw Invalid_mesh_error("cgal_wm: '" + path + "' holds no faces");
-  if (!CGAL::is_triangle_mesh(tm))
+  if (faces(tm).first == faces(tm).second) {
+    clear(tm);
+    throw Invalid_mesh_error("cgal_wm: '" + path + "' holds no faces");
+  }
+  if (!CGAL::is_triangle_mesh(tm)) {
+    clear(tm);
     throw Invalid_mesh_error("cgal_wm: '" + path + "' has non-triangular faces; triangulate it first");
+  }
+}
+
+} // namespace internal
+
+/// \ingroup cgal_wm_io
+/// Reads a triangle mesh from `path`; the format follows the extension (.off, .obj, .ply,
+/// .stl, .ts), as in `CGAL::IO::read_polygon_mesh()`: the file is read as a polygon soup by
+/// CGAL's reader for the format, and the mesh is built from the soup the way CGAL's mesh readers
+/// build it (the vertices in file order, then each face with `CGAL::Euler::add_face()`). What
+/// the file announces is checked before CGAL allocates or loops for it: OFF and PLY element
+/// counts, OFF face sizes and PLY list lengths against the file's size, GOCAD vertex numbers
+/// against 2^30; face indices are checked against the vertices read.
+/// \tparam TriangleMesh a model of `MutableFaceGraph` whose vertex points can be built from
+///   three `double`s.
+/// \throws Io_error if the path is missing, a directory or unreadable, and Invalid_mesh_error
+///   if it holds no triangle mesh (malformed, empty, non-manifold, or with non-triangular faces).
+template <typename TriangleMesh>
+void read_triangle_mesh(const std::string& path, TriangleMesh& tm)
+{
+  std::vector<CGAL::Simple_cartesian<double>::Point_3> points;
+  std::vector<std::vector<std::size_t>> polygons;
+  read_checked_polygon_soup(path, points, polygons);
+  internal::triangle_mesh_from_checked_soup(path, points, polygons, tm);
 }
 
 } // namespace cgal_wm

@@ -45,6 +45,10 @@ struct Suspect_repair_report {
   std::size_t duplicated_points = 0;
   std::size_t components = 0;            ///< connected components of the result
   std::size_t vertices = 0, faces = 0;   ///< the result's size
+  /// The file held a valid triangle mesh and `Suspect_reading::keep_valid_mesh` was asked: it
+  /// was built as `read_triangle_mesh()` builds it; only the sizes (`input_points`,
+  /// `input_polygons`, `vertices`, `faces`) are filled in, `components` is not counted.
+  bool kept_as_mesh = false;
   /// Anything at all was changed.
   bool repaired() const
   {
@@ -170,19 +174,45 @@ Suspect_repair_report suspect_from_soup(std::vector<Point> points, std::vector<s
 }
 
 /// \ingroup cgal_wm_io
+/// What `read_suspect()` does with a file that already holds a valid triangle mesh.
+enum class Suspect_reading {
+  /// Repair every file with `suspect_from_soup()`, valid meshes too (duplicate points of a
+  /// valid mesh, e.g. along texture seams, are then merged).
+  repair,
+  /// Build a valid triangle mesh as it is, vertex for vertex, as `read_triangle_mesh()` does,
+  /// and repair only what is not one. The file is parsed once either way.
+  keep_valid_mesh
+};
+
+/// \ingroup cgal_wm_io
 /// Reads any file CGAL reads as a polygon soup (.off, .obj, .ply, .stl, .ts by extension), with
-/// the checks of `read_checked_polygon_soup()`, and repairs it with `suspect_from_soup()`.
+/// the checks of `read_checked_polygon_soup()`, and repairs it with `suspect_from_soup()`, or,
+/// with `Suspect_reading::keep_valid_mesh`, builds it as it is when it is a valid triangle mesh.
+/// \param reading what to do with a valid triangle mesh; default `Suspect_reading::repair`
 /// \throws Io_error if the file is missing, unreadable or of another extension,
 ///   Invalid_mesh_error if it cannot be parsed, announces more than it holds, or holds no
 ///   usable triangle.
 template <typename TriangleMesh>
-Suspect_repair_report read_suspect(const std::string& path, TriangleMesh& tm)
+Suspect_repair_report read_suspect(const std::string& path, TriangleMesh& tm,
+                                   Suspect_reading reading = Suspect_reading::repair)
 {
   using Point = typename boost::property_traits<
       typename boost::property_map<TriangleMesh, CGAL::vertex_point_t>::type>::value_type;
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> polygons;
   read_checked_polygon_soup(path, points, polygons);
+  if (reading == Suspect_reading::keep_valid_mesh) {
+    try {
+      internal::triangle_mesh_from_checked_soup(path, points, polygons, tm);
+      Suspect_repair_report r;
+      r.input_points = r.vertices = num_vertices(tm);
+      r.input_polygons = r.faces = num_faces(tm);
+      r.kept_as_mesh = true;
+      return r;
+    } catch (const Invalid_mesh_error&) {
+      // not a valid triangle mesh: repaired below
+    }
+  }
   return suspect_from_soup(std::move(points), std::move(polygons), tm);
 }
 

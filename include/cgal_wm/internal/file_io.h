@@ -43,13 +43,29 @@ inline std::string file_extension(const std::string& path)
   return lower_case(std::filesystem::path(path).extension().string());
 }
 
+// The mesh formats io.h reads and writes, by lower-case extension, and how messages name them.
+inline bool is_mesh_extension(const std::string& ext)
+{
+  for (const char* e : {".off", ".obj", ".ply", ".stl", ".ts"})
+    if (ext == e) return true;
+  return false;
+}
+constexpr const char* mesh_extension_hint = "use .off, .obj, .ply, .stl or .ts";
+
+// The process-wide recursive lock Silence_cerr holds while std::cerr is redirected.
+inline std::recursive_mutex& cerr_mutex()
+{
+  static std::recursive_mutex m;
+  return m;
+}
+
 // Redirects std::cerr into a buffer for its lifetime (CGAL's readers and writers report there).
 // std::cerr is global: two threads swapping its buffer at once could each restore the other's,
 // leaving std::cerr on a destroyed buffer. A process-wide recursive lock (held for the object's
 // lifetime, nested uses in one thread allowed) makes the swaps strictly nested.
 class Silence_cerr {
 public:
-  Silence_cerr() : lock_(mutex()), old_(std::cerr.rdbuf(buffer_.rdbuf())) {}
+  Silence_cerr() : lock_(cerr_mutex()), old_(std::cerr.rdbuf(buffer_.rdbuf())) {}
   ~Silence_cerr() { std::cerr.rdbuf(old_); }
   Silence_cerr(const Silence_cerr&) = delete;
   Silence_cerr& operator=(const Silence_cerr&) = delete;
@@ -61,14 +77,19 @@ public:
   }
 
 private:
-  static std::recursive_mutex& mutex()
-  {
-    static std::recursive_mutex m;
-    return m;
-  }
   std::unique_lock<std::recursive_mutex> lock_; // first: taken before, released after the swap
   std::ostringstream buffer_;
   std::streambuf* old_;
+};
+
+// Held while writing to std::cerr from a thread that runs beside readers or writers of io.h:
+// waits until no Silence_cerr has std::cerr redirected, so the text is not swallowed by it.
+class Cerr_lock {
+public:
+  Cerr_lock() : lock_(cerr_mutex()) {}
+
+private:
+  std::lock_guard<std::recursive_mutex> lock_;
 };
 
 inline std::string errno_text(int e) { return std::strerror(e); }

@@ -287,10 +287,10 @@ inline void check_readable_mesh_file(const std::string& path)
   if (fs::is_directory(st)) throw Io_error("cgal_wm: cannot read '" + path + "': it is a directory");
   if (!fs::is_regular_file(st)) throw Io_error("cgal_wm: cannot read '" + path + "': not a regular file");
   if (!std::ifstream(path, std::ios::binary))
-    throw Io_error("cgal_wm: cannot read '" + path + "': " + std::strerror(errno));
+    throw Io_error("cgal_wm: cannot read '" + path + "': " + errno_text(errno));
   const std::string ext = file_extension(path);
-  if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".stl" && ext != ".ts")
-    throw Io_error("cgal_wm: cannot read '" + path + "': unknown extension (use .off, .obj, .ply, .stl or .ts)");
+  if (!is_mesh_extension(ext))
+    throw Io_error("cgal_wm: cannot read '" + path + "': unknown extension (" + mesh_extension_hint + ")");
   const std::uint64_t size = fs::file_size(path, ec);
   if (ec) throw Io_error("cgal_wm: cannot read '" + path + "': " + ec.message());
   std::uint64_t nv = 0, nf = 0;

@@ -7,6 +7,7 @@
 
 #include <cgal_wm/metrics.h>
 
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -59,6 +60,49 @@ TEST_CASE("surface distances: zero for a copy, the offset for parallel planes", 
   // more samples do not move a constant distance; the seed does not either
   CHECK(cgal_wm::surface_distance(a, b, cgal_wm::parameters::samples_per_face(10.)).rms == Approx(d.rms));
   CHECK(cgal_wm::surface_distance(a, b, CGAL::parameters::random_seed(7u)).max == Approx(d.max));
+}
+
+TEST_CASE("surface_distance is the same on every call for a seed, and the samples are uniform by area",
+          "[metrics]")
+{
+  // a marked-like copy: head with every vertex moved by a small, varying offset
+  const Mesh m = test::load("head");
+  Mesh moved = m;
+  int k = 0;
+  for (auto v : moved.vertices()) {
+    const auto& p = moved.point(v);
+    const double e = 1e-3 * std::sin(0.7 * ++k);
+    moved.point(v) = Point(p.x() + e, p.y() - 0.5 * e, p.z() + 0.25 * e);
+  }
+  const auto d1 = cgal_wm::surface_distance(m, moved), d2 = cgal_wm::surface_distance(m, moved);
+  CHECK(d1.rms == d2.rms); // bit for bit: the sampler's every draw comes from the seed
+  CHECK(d1.max == d2.max);
+  const auto other = cgal_wm::surface_distance(m, moved, CGAL::parameters::random_seed(99u));
+  CHECK(other.rms != d1.rms);
+  CHECK(other.rms == Approx(d1.rms).epsilon(0.05));
+
+  // on a unit square cut into triangles of areas 1/2, 1/4 and 1/4, the share of samples on
+  // each follows its area
+  Mesh sq;
+  const auto a = sq.add_vertex(Point(0, 0, 0)), b = sq.add_vertex(Point(1, 0, 0)), c = sq.add_vertex(Point(1, 1, 0)),
+             d = sq.add_vertex(Point(0, 1, 0)), e = sq.add_vertex(Point(0.5, 1, 0));
+  sq.add_face(a, b, c);
+  sq.add_face(a, c, e);
+  sq.add_face(a, e, d);
+  const auto samples = cgal_wm::internal::area_samples(sq, get(CGAL::vertex_point, sq), 4000., 5u);
+  REQUIRE(samples.size() == 5 + 12000);
+  std::size_t left = 0; // x < y/2: the triangle a e d, a quarter of the area
+  for (std::size_t i = 5; i < samples.size(); ++i) {
+    CHECK(samples[i].z() == 0.);
+    CHECK(samples[i].x() >= 0.);
+    CHECK(samples[i].x() <= 1.);
+    CHECK(samples[i].y() >= 0.);
+    CHECK(samples[i].y() <= 1.);
+    left += samples[i].x() < 0.5 * samples[i].y() ? 1 : 0;
+  }
+  // binomial(12000, 1/4): mean 3000, standard deviation 47
+  CHECK(left > 3000 - 250);
+  CHECK(left < 3000 + 250);
 }
 
 TEST_CASE("surface_distance throws on input it cannot measure instead of hanging or crashing", "[metrics]")

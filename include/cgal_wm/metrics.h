@@ -11,13 +11,14 @@
 #include <cgal_wm/internal/geometry_parameters.h>
 
 #include <CGAL/Named_function_parameters.h>
-#include <CGAL/Polygon_mesh_processing/distance.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/boost/graph/named_params_helper.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iterator>
+#include <random>
 #include <vector>
 
 namespace cgal_wm {
@@ -69,8 +70,8 @@ double largest_bounding_box_side(const TriangleMesh& tm, const NamedParameters& 
 namespace internal {
 
 // Checks what sampling and distance queries need of one side of surface_distance() besides
-// finite coordinates: faces, and a positive, finite total area (CGAL's area-weighted sampler draws
-// from [0, total area) and never returns when that interval is empty or not finite).
+// finite coordinates: faces, and a positive, finite total area (the area-weighted sampler draws
+// from [0, total area), which must be a finite, non-empty interval).
 template <typename TriangleMesh, typename VertexPointMap>
 void check_measurable(const TriangleMesh& tm, const VertexPointMap& vpm, const char* what)
 {
@@ -83,22 +84,54 @@ void check_measurable(const TriangleMesh& tm, const VertexPointMap& vpm, const c
                              " surface area; no surface distance can be measured");
 }
 
-// Samples of `from` (its vertices and `samples_per_face` random points per face on average),
-// each with its distance to the surface of `to`.
+// The vertices of `from` and `samples_per_face` x (number of faces) points drawn uniformly by
+// area on its faces, from a std::mt19937_64 seeded with `seed`, so that the same meshes and seed
+// always give the same samples. (CGAL 5.5's sample_triangle_mesh() seeds only the choice of the
+// face: the point within it comes from CGAL's default generator, which differs from run to
+// run.) Degenerate faces are never drawn.
+template <typename TriangleMesh, typename VertexPointMap>
+std::vector<typename boost::property_traits<VertexPointMap>::value_type>
+area_samples(const TriangleMesh& tm, const VertexPointMap& vpm, double samples_per_face, unsigned seed)
+{
+  using Point = typename boost::property_traits<VertexPointMap>::value_type;
+  std::vector<Point> samples;
+  for (auto v : vertices(tm)) samples.push_back(get(vpm, v));
+  std::vector<std::array<Point, 3>> corners;
+  std::vector<double> cumulative; // running sum of the face areas
+  double total = 0.;
+  for (auto f : faces(tm)) {
+    const auto h = halfedge(f, tm);
+    const std::array<Point, 3> c{get(vpm, source(h, tm)), get(vpm, target(h, tm)), get(vpm, target(next(h, tm), tm))};
+    total += std::sqrt(CGAL::to_double(CGAL::squared_area(c[0], c[1], c[2])));
+    corners.push_back(c);
+    cumulative.push_back(total);
+  }
+  const auto count = std::size_t(samples_per_face * double(corners.size()));
+  if (!(total > 0.) || count == 0) return samples;
+  std::mt19937_64 gen(seed);
+  auto unit = [&gen] { return double(gen() >> 11) * 0x1.0p-53; }; // [0, 1), the same on every platform
+  samples.reserve(samples.size() + count);
+  for (std::size_t k = 0; k < count; ++k) {
+    const double at = unit() * total;
+    const std::size_t f = std::min<std::size_t>(
+        std::size_t(std::upper_bound(cumulative.begin(), cumulative.end(), at) - cumulative.begin()), corners.size() - 1);
+    double u = unit(), w = unit();
+    if (u + w > 1.) {
+      u = 1. - u;
+      w = 1. - w;
+    }
+    const auto& c = corners[f];
+    samples.push_back(c[0] + u * (c[1] - c[0]) + w * (c[2] - c[0]));
+  }
+  return samples;
+}
+
+// Samples of `from` (area_samples()), each with its distance to the surface of `to`.
 template <typename TriangleMesh, typename VpmFrom, typename VpmTo>
 void sample_distances(const TriangleMesh& from, const VpmFrom& vpm_from, const TriangleMesh& to, const VpmTo& vpm_to,
                       double samples_per_face, unsigned seed, std::vector<double>& out)
 {
-  using Point = typename boost::property_traits<VpmFrom>::value_type;
-  std::vector<Point> samples;
-  const std::size_t nf = static_cast<std::size_t>(std::distance(faces(from).first, faces(from).second));
-  CGAL::Polygon_mesh_processing::sample_triangle_mesh(
-      from, std::back_inserter(samples),
-      CGAL::parameters::number_of_points_on_faces(std::size_t(samples_per_face * double(nf)))
-          .do_sample_vertices(true)
-          .do_sample_edges(false)
-          .random_seed(seed)
-          .vertex_point_map(vpm_from));
+  const auto samples = area_samples(from, vpm_from, samples_per_face, seed);
   Face_tree<TriangleMesh, VpmTo> tree(faces(to).first, faces(to).second, to, vpm_to);
   tree.accelerate_distance_queries();
   for (const auto& p : samples) out.push_back(std::sqrt(CGAL::to_double(tree.squared_distance(p))));
@@ -119,9 +152,9 @@ struct Surface_distance {
 
 /// \ingroup cgal_wm_metrics
 /// Measures the distance between surfaces `a` (the reference) and `b` by sampling both (all
-/// vertices plus `samples_per_face` random points per face on average, drawn with CGAL's
-/// area-weighted sampler from a fixed seed) and taking each sample's distance to the other
-/// surface through an AABB tree.
+/// vertices plus `samples_per_face` random points per face on average, drawn uniformly by area
+/// with `std::mt19937_64` from a fixed seed, so that the result is the same on every run) and
+/// taking each sample's distance to the other surface through an AABB tree.
 /// \tparam TriangleMesh a model of `FaceListGraph` (both meshes)
 /// \param a, b the two meshes
 /// \param np_a optional named parameters of `a` and of the measure:

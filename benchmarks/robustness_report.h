@@ -67,6 +67,11 @@ inline std::string fmt(double x, int digits = 3)
 struct Summary {
   double sum_corr = 0., min_corr = 1., worst_p = 0., sum_ber = 0.;
   int n = 0, detected = 0;
+  // runs carrying a text, and those that read it back from hard bits / in the detection
+  int messages = 0, messages_hard = 0, messages_read = 0;
+  // informed z over all runs; the matched-filter bound and z / bound over the runs with one
+  double sum_z = 0., sum_bound = 0., sum_share = 0.;
+  int bounded = 0;
 };
 
 inline std::map<std::string, Summary> summarise(const json& all, const std::string& protocol, const std::string& mesh = "")
@@ -85,6 +90,21 @@ inline std::map<std::string, Summary> summarise(const json& all, const std::stri
         x.sum_ber += a["ber"].get<double>();
         ++x.n;
         x.detected += a["detected"].get<bool>() ? 1 : 0;
+        if (a.contains("message_read")) {
+          ++x.messages;
+          x.messages_read += a["message_read"].get<bool>() ? 1 : 0;
+          x.messages_hard += a.value("message_read_hard", false) ? 1 : 0;
+        }
+        const double z = a.value("informed_z", 0.);
+        x.sum_z += z;
+        if (a.contains("bound_z")) {
+          // a weighted sum of n signs has z <= sqrt(n): the share is of the lesser of the two
+          const double b = a["bound_z"].get<double>();
+          const double reach = std::min(b, std::sqrt(a.value("bits", 0.)));
+          x.sum_bound += b;
+          x.sum_share += reach > 0. ? z / reach : 0.;
+          ++x.bounded;
+        }
       }
     }
   }
@@ -102,16 +122,19 @@ inline std::string mesh_list(const json& all)
 inline void attack_table(std::ostream& os, const json& all, const std::vector<Case>& cases)
 {
   const auto paper = summarise(all, "paper"), bench = summarise(all, "benchmark");
-  os << "| attack | registry call | paper: mean corr | min corr | detected | worst p | paper's Table 1 | "
-        "benchmark: BER | detected | Cho BER | Wang BER |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  os << "| attack | registry call | paper: mean corr | min corr | detected | worst p | message: hard | soft | paper's Table 1 | "
+        "benchmark: BER | detected | Cho BER | Wang BER |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : cases) {
     os << "| " << c.label << " | `" << c.call << "` | ";
     if (paper.count(c.label)) {
       const auto& p = paper.at(c.label);
       os << fmt(p.sum_corr / p.n) << " | " << fmt(p.min_corr) << " | " << p.detected << "/" << p.n << " | "
          << fmt(p.worst_p, 2) << " | ";
+      if (p.messages > 0) os << p.messages_hard << "/" << p.messages << " | " << p.messages_read << "/" << p.messages;
+      else os << " | ";
+      os << " | ";
     } else {
-      os << " | | | | ";
+      os << " | | | | | | ";
     }
     os << fmt(c.paper_correlation, 4) << " | ";
     if (bench.count(c.label)) {
@@ -122,6 +145,32 @@ inline void attack_table(std::ostream& os, const json& all, const std::vector<Ca
     }
     os << fmt(c.cho_ber, 2) << " | " << fmt(c.wang_ber, 2) << " |\n";
   }
+  os << "\nMessage: the paper protocol's copies carry the longest text their bits hold (10 bytes in 250 bits; the "
+        "distortion table gives each copy's bits); \"hard\" counts the "
+        "copies whose text the Viterbi decoder reads from the sign test's bits (±1, 0 for an erasure), \"soft\" those "
+        "whose text the detection reads (those bits, else the informed detector's weighted values).\n";
+}
+
+// Achieved informed z against the matched-filter bound of the measured attack (file comment
+// of robustness_table.cpp), mean over the runs of each protocol.
+inline void bound_table(std::ostream& os, const json& all, const std::vector<Case>& cases)
+{
+  const auto paper = summarise(all, "paper"), bench = summarise(all, "benchmark");
+  os << "\nAgainst the matched-filter bound: the informed detector's z (T / |y|) and the z-score a detector "
+        "knowing the mark's displacement field exactly would reach if the measured attack residual were white "
+        "noise (mean over runs). A weighted sum of n signs cannot pass z = sqrt(n) (15.8 for 250 bits, 8 for 64), so "
+        "share = mean of z / min(bound, sqrt(n)), n the bits not erased. Above 1 means the filter fit recovers what a "
+        "white-noise model of the attack counts as lost; no bound where the attack left no residual.\n\n"
+        "| attack | paper: z | bound | share | benchmark: z | bound | share |\n|---|---|---|---|---|---|---|\n";
+  auto cells = [&](const std::map<std::string, Summary>& s, const std::string& label) {
+    if (!s.count(label)) return std::string(" | | |");
+    const auto& x = s.at(label);
+    std::string c = " " + fmt(x.sum_z / x.n, 3) + " |";
+    if (x.bounded > 0) c += " " + fmt(x.sum_bound / x.bounded, 3) + " | " + fmt(x.sum_share / x.bounded, 2) + " |";
+    else c += " | |";
+    return c;
+  };
+  for (const auto& c : cases) os << "| " << c.label << " |" << cells(paper, c.label) << cells(bench, c.label) << "\n";
 }
 
 inline void per_mesh_table(std::ostream& os, const json& all, const std::vector<Case>& cases)
@@ -146,7 +195,7 @@ inline void per_mesh_table(std::ostream& os, const json& all, const std::vector<
 
 inline void false_positive_and_distortion(std::ostream& os, const json& all)
 {
-  int unmarked = 0, unmarked_hits = 0, wrong = 0, wrong_hits = 0;
+  int unmarked = 0, unmarked_hits = 0, wrong = 0, wrong_hits = 0, wrong_messages = 0, wrong_message_hits = 0;
   double min_unmarked = 1., min_wrong = 1.;
   os << "\nEmbedding distortion (relative to the diagonal; surface RMS and Hausdorff distances each way).\n\n"
         "| mesh | key | protocol | bits | target RMS | surface RMS o→m | m→o | Hausdorff o→m | m→o | vertex RMS | "
@@ -166,6 +215,10 @@ inline void false_positive_and_distortion(std::ostream& os, const json& all)
           ++wrong;
           wrong_hits += a["wrong_key_detected"].get<bool>();
           min_wrong = std::min(min_wrong, a["wrong_key_p_value"].get<double>());
+          if (a.contains("wrong_key_message_valid")) {
+            ++wrong_messages;
+            wrong_message_hits += a["wrong_key_message_valid"].get<bool>();
+          }
         }
       if (run.contains("unmarked"))
         for (const auto& a : run["unmarked"]) {
@@ -176,16 +229,20 @@ inline void false_positive_and_distortion(std::ostream& os, const json& all)
     }
   os << "\nFalse positives at p <= 1e-6: unmarked originals under every attack (paper records) " << unmarked_hits << " of "
      << unmarked << " detected, smallest p " << fmt(min_unmarked, 2) << "; marked copies with a wrong key " << wrong_hits
-     << " of " << wrong << " detected, smallest p " << fmt(min_wrong, 2) << ".\n";
+     << " of " << wrong << " detected, smallest p " << fmt(min_wrong, 2) << "; a message decoded (CRC passed) with a wrong key "
+     << wrong_message_hits << " of " << wrong_messages << ".\n";
 }
 
 inline std::string markdown(const json& all, const std::vector<Case>& cases)
 {
   std::ostringstream os;
   os << "Meshes (vertices): " << mesh_list(all) << "; keys: " << all["keys"].size() << "; statistic: "
-     << all.value("statistic", std::string("sign")) << "; total "
+     << all.value("statistic", std::string("sign")) << "; benchmark budget "
+     << fmt(all.value("benchmark_budget", 2e-4), 2) << " of the diagonal, " << all.value("benchmark_bits", 64)
+     << " bits; total "
      << fmt(all["seconds"].get<double>() / 60., 3) << " min.\n\n";
   attack_table(os, all, cases);
+  bound_table(os, all, cases);
   per_mesh_table(os, all, cases);
   false_positive_and_distortion(os, all);
   return os.str();

@@ -1,17 +1,30 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
 //
 // robustness_table [MESH ...] [--keys K1,K2,...] [--protocols paper,benchmark] [--only L1,L2,...]
-//                  [--no-unmarked] [--statistic sign|informed|combined] [--out PREFIX] [--expect FILE]
-//                  [--write-expected FILE] [--report JSON]
+//                  [--no-unmarked] [--statistic sign|informed|combined] [--budget B] [--bits N] [--out PREFIX]
+//                  [--expect FILE] [--write-expected FILE] [--report JSON]
 //
 // The robustness table: for every mesh (default: the six shared test meshes) and key, embed
 // once per protocol, apply every attack of robustness_cases.h, detect through
-// Watermark_detector::detect_copy() (registration and resampling as needed; a triangle-soup
-// result is first repaired into a surface), and write PREFIX.json, PREFIX.md and PREFIX.svg.
-//   paper protocol:     250 bits, alpha 0.08, T 0.03 (the library's defaults);
-//   benchmark protocol: 64 bits, the library's target RMS searched until the larger of the two
-//                       one-sided RMS surface distances is at most 0.02 % of the diagonal;
-//                       bit error rate with erasures counted as one half.
+// align_copy() (registration and resampling as needed; a triangle-soup result is first
+// repaired into a surface) and Watermark_detector::detect(), as detect_copy() does, and write
+// PREFIX.json, PREFIX.md and PREFIX.svg.
+//   paper protocol:     250 bits, alpha 0.08, T 0.03 (the library's defaults), carrying the
+//                       longest prefix of `table_message` the bits that fit hold (10 bytes in
+//                       250 bits), so that every attack also says whether the message was read;
+//   benchmark protocol: 64 bits (--bits), the library's target RMS searched until the larger of
+//                       the two one-sided RMS surface distances is at most the budget (--budget,
+//                       default 2e-4 of the diagonal); bit error rate with erasures counted as
+//                       one half.
+// "message read" counts the copies whose text came back: from the sign test's hard bits alone,
+// and from the detection (those, else the informed detector's soft values).
+// Every attacked copy also gets the matched-filter bound of its measured attack: the z-score
+// of a detector that knows the mark's displacement field D (marked - original) exactly and
+// takes the attack's residual R (aligned suspect - marked copy, over the vertices present) as
+// white noise, |D| / sigma with sigma^2 = |R|^2 / (3 n). It is the optimum for additive white
+// noise; for an attack that filters the mesh, R holds the filtered shape too, and a detector
+// that estimates the filter (the informed one) can exceed it. The informed z (T / |y|) is
+// shown beside it.
 // False positives on the same run: every unmarked original under every attack, tested with
 // each paper-protocol record, and every marked copy tested with a wrong key.
 // --statistic S: what detection decides on (default: the library's, defaults::statistic); the
@@ -26,6 +39,7 @@
 #include "robustness_report.h"
 
 #include <cgal_wm/attacks/registry.h>
+#include <cgal_wm/internal/parse_number.h>
 #include <cgal_wm/io.h>
 #include <cgal_wm/metrics.h>
 #include <cgal_wm/watermark.h>
@@ -35,6 +49,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -51,15 +66,26 @@ namespace {
 
 const char* const usage_line =
     "usage: robustness_table [MESH ...] [--keys K1,K2] [--protocols paper,benchmark] [--only L1,L2] [--no-unmarked]\n"
-    "                        [--statistic sign|informed|combined] [--out PREFIX] [--expect FILE]\n"
-    "                        [--write-expected FILE] [--report JSON]\n";
+    "                        [--statistic sign|informed|combined] [--budget B] [--bits N] [--out PREFIX]\n"
+    "                        [--expect FILE] [--write-expected FILE] [--report JSON]\n";
 
-constexpr double benchmark_budget = 2e-4; // of the diagonal, larger one-sided surface RMS
+constexpr double default_benchmark_budget = 2e-4; // of the diagonal, larger one-sided surface RMS
+const std::string table_message = "cgal_wm 26"; // 10 bytes: message_capacity(250)
+
+// The longest prefix of table_message that the bits the paper protocol fits for `key` on
+// `original` hold (empty when not even one byte fits).
+std::string paper_message(const Mesh& original, const std::string& key)
+{
+  const auto bits = cgal_wm::Watermark_embedder<K>(original).embed(key).record.bits;
+  return table_message.substr(0, std::min(table_message.size(), cgal_wm::message_capacity(bits)));
+}
 
 struct Options {
   std::vector<std::string> meshes, keys{"table-key-1", "table-key-2"}, protocols{"paper", "benchmark"}, only;
   bool unmarked = true;
   cgal_wm::Detection_statistic statistic = cgal_wm::defaults::statistic;
+  double budget = default_benchmark_budget;
+  std::size_t bits = 64; // of the benchmark protocol
   std::string out = "robustness", expect, write_expected, report;
 };
 
@@ -75,21 +101,29 @@ std::vector<std::string> split(const std::string& s)
 // One marked copy and its detector: the one embedding of a (mesh, key, protocol).
 struct Marked {
   Mesh mesh;
+  std::vector<K::Point_3> positions; // the marked positions, in the original's vertex order
+  std::vector<K::Vector_3> mark;     // marked - original, per vertex
   std::vector<int> watermark;
+  std::string message;               // the embedded text, empty when none
   std::unique_ptr<cgal_wm::Watermark_detector<K>> detector;
   json distortion;
 };
 
-// Embeds `key` into `original` with `o`; the detector shares the embedder's pyramid.
+// Embeds `key` (and `message`, when not empty) into `original` with `o`; the detector shares
+// the embedder's pyramid.
 Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedding_options& o,
-             cgal_wm::Detection_statistic statistic)
+             cgal_wm::Detection_statistic statistic, const std::string& message = std::string())
 {
   const cgal_wm::Watermark_embedder<K> embedder(original, o);
-  const auto r = embedder.embed(key);
+  const auto r = message.empty() ? embedder.embed(key) : embedder.embed_message(key, message);
   Marked m;
   m.mesh = original;
   cgal_wm::set_positions(m.mesh, r.positions);
+  m.positions = r.positions;
+  const auto& op = embedder.pyramid().original_positions();
+  for (std::size_t i = 0; i < op.size(); ++i) m.mark.push_back(r.positions[i] - op[i]);
   m.watermark = r.watermark;
+  m.message = message;
   m.detector = std::make_unique<cgal_wm::Watermark_detector<K>>(embedder, r.record);
   m.detector->set_statistic(statistic);
   const auto d = robustness::one_sided_distances(original, m.mesh);
@@ -97,28 +131,30 @@ Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedd
                   {"target_rms", o.target_rms},     {"surface_rms_original_to_marked", d.rms_ab},
                   {"surface_rms_marked_to_original", d.rms_ba}, {"hausdorff_original_to_marked", d.max_ab},
                   {"hausdorff_marked_to_original", d.max_ba},   {"vertex_rms", r.record.rms},
-                  {"vertex_max", r.record.max},      {"unattacked_correlation", r.unattacked_correlation}};
+                  {"vertex_max", r.record.max},      {"unattacked_correlation", r.unattacked_correlation},
+                  {"message", message}};
   return m;
 }
 
-// The benchmark protocol: 64 bits, the target RMS searched (a secant step on the measured
+// The benchmark protocol: `bits` bits, the target RMS searched (a secant step on the measured
 // surface RMS, at most 6 embeddings) until the larger one-sided surface RMS is within
-// [0.9, 1] of the budget.
-Marked embed_benchmark(const Mesh& original, const std::string& key, cgal_wm::Detection_statistic statistic)
+// [0.9, 1] of `budget`.
+Marked embed_benchmark(const Mesh& original, const std::string& key, cgal_wm::Detection_statistic statistic,
+                       double budget, std::size_t bits)
 {
   cgal_wm::Embedding_options o;
-  o.bits = 64;
-  o.target_rms = benchmark_budget;
+  o.bits = bits;
+  o.target_rms = budget;
   Marked best;
   for (int round = 0; round < 6; ++round) {
     Marked m = embed(original, key, o, statistic);
     const double s = std::max(m.distortion["surface_rms_original_to_marked"].get<double>(),
                               m.distortion["surface_rms_marked_to_original"].get<double>());
     m.distortion["search_rounds"] = round + 1;
-    const bool fits = s <= benchmark_budget;
+    const bool fits = s <= budget;
     if (fits) best = std::move(m);
-    if (fits && s >= 0.9 * benchmark_budget) break;
-    o.target_rms *= 0.97 * benchmark_budget / s;
+    if (fits && s >= 0.9 * budget) break;
+    o.target_rms *= 0.97 * budget / s;
   }
   if (!best.detector) throw cgal_wm::Error("no embedding within the benchmark's distortion budget");
   return best;
@@ -142,7 +178,28 @@ double bit_error_rate(const std::vector<int>& extracted, const std::vector<int>&
   return w.empty() ? 0. : e / double(w.size());
 }
 
-// Attacks the marked copy with `c` and detects with the right and a wrong key.
+// The matched-filter z-score of the file comment: |D| / sigma over the vertices present,
+// sigma^2 = |aligned - marked|^2 / (3 n). Not finite (NaN) when the attack left no residual.
+double matched_filter_bound(const Marked& m, const cgal_wm::Copy_alignment<K::Point_3>& a)
+{
+  double mark = 0., residual = 0.;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < m.mark.size(); ++i) {
+    if (!a.missing.empty() && a.missing[i]) continue;
+    const K::Vector_3 r = a.positions[i] - m.positions[i];
+    const double r2 = r.squared_length();
+    if (!std::isfinite(r2)) continue;
+    mark += m.mark[i].squared_length();
+    residual += r2;
+    ++n;
+  }
+  const double diagonal = m.detector->record().diagonal;
+  if (n == 0 || residual <= 1e-24 * diagonal * diagonal * double(n)) return std::nan("");
+  return std::sqrt(mark * 3. * double(n) / residual);
+}
+
+// Attacks the marked copy with `c` and detects with the right and a wrong key, on one
+// alignment of the suspect (what detect_copy() does for each key).
 json run_case(const Mesh& original, const Marked& m, const std::string& key, const robustness::Case& c,
               std::uint64_t seed)
 {
@@ -151,14 +208,30 @@ json run_case(const Mesh& original, const Marked& m, const std::string& key, con
   try {
     bool soup = false;
     const Mesh suspect = attacked_copy(m.mesh, c, seed, soup);
-    const auto d = m.detector->detect_copy(original, suspect, key);
-    const auto w = m.detector->detect_copy(original, suspect, "wrong-" + key);
+    const auto& det = *m.detector;
+    const auto a = cgal_wm::align_copy(det.pyramid(), original, suspect, det.record().diagonal);
+    const std::vector<char>* missing = a.missing.empty() ? nullptr : &a.missing;
+    const double pfa = cgal_wm::defaults::max_false_positive_rate;
+    const auto d = det.detect(a.positions, key, pfa, missing);
+    const auto w = det.detect(a.positions, "wrong-" + key, pfa, missing);
+    const double bound = matched_filter_bound(m, a);
+    if (std::isfinite(bound)) j["bound_z"] = bound;
+    if (!m.message.empty()) {
+      // the sign test's hard bits alone, and the detection's message (those, else the informed
+      // detector's soft values)
+      const auto hard = cgal_wm::decode_message(std::vector<double>(d.extracted.begin(), d.extracted.end()),
+                                                m.message.size(), key);
+      j.update({{"message_read", d.message_valid && d.message == m.message},
+                {"message_read_hard", hard.valid && hard.text == m.message},
+                {"wrong_key_message_valid", w.message_valid}});
+    }
     j.update({{"soup", soup},
               {"vertices", suspect.number_of_vertices()},
               {"correlation", d.correlation},
               {"p_value", d.p_value},
               {"sign_p_value", d.sign_p_value},
               {"informed_p_value", d.informed_p_value},
+              {"informed_z", d.informed_z},
               {"detected", d.detected},
               {"bits", d.bits},
               {"erased", d.erased},
@@ -199,8 +272,10 @@ json run_mesh(const std::string& path, const Options& opt, const std::vector<rob
     for (const auto& protocol : opt.protocols) {
       std::cerr << "robustness_table: " << name << ", " << key << ", " << protocol << " protocol\n";
       const auto t0 = std::chrono::steady_clock::now();
-      const Marked m = protocol == "paper" ? embed(original, key, cgal_wm::Embedding_options(), opt.statistic)
-                                           : embed_benchmark(original, key, opt.statistic);
+      const Marked m = protocol == "paper"
+                           ? embed(original, key, cgal_wm::Embedding_options(), opt.statistic,
+                                   paper_message(original, key))
+                           : embed_benchmark(original, key, opt.statistic, opt.budget, opt.bits);
       json run{{"key", key}, {"protocol", protocol}, {"distortion", m.distortion}, {"attacks", json::array()}};
       for (const auto& c : cases) run["attacks"].push_back(run_case(original, m, key, c, seed));
       if (protocol == "paper" && opt.unmarked) {
@@ -228,6 +303,18 @@ bool parse_options(int argc, char** argv, Options& o)
     else if (a == "--write-expected" && has_value) o.write_expected = argv[++i];
     else if (a == "--report" && has_value) o.report = argv[++i];
     else if (a == "--no-unmarked") o.unmarked = false;
+    else if (a == "--bits" && has_value) {
+      if (!bench::parse_positive(argv[++i], o.bits)) {
+        std::cerr << "robustness_table: --bits takes a positive integer\n" << usage_line;
+        return false;
+      }
+    }
+    else if (a == "--budget" && has_value) {
+      if (!cgal_wm::internal::parse_real(argv[++i], o.budget) || !(o.budget > 0.)) {
+        std::cerr << "robustness_table: --budget takes a positive number\n" << usage_line;
+        return false;
+      }
+    }
     else if (a == "--statistic" && has_value) {
       try {
         o.statistic = cgal_wm::statistic_from_name(argv[++i]);
@@ -264,8 +351,9 @@ int main(int argc, char** argv)
   for (const auto& c : robustness::with_calls<Mesh>(robustness::all_cases()))
     if (opt.only.empty() || std::find(opt.only.begin(), opt.only.end(), c.label) != opt.only.end()) cases.push_back(c);
   try {
-    json all{{"keys", opt.keys}, {"protocols", opt.protocols}, {"statistic", cgal_wm::statistic_name(opt.statistic)},
-             {"meshes", json::array()}};
+    json all{{"keys", opt.keys},       {"protocols", opt.protocols},
+             {"statistic", cgal_wm::statistic_name(opt.statistic)},
+             {"benchmark_budget", opt.budget}, {"benchmark_bits", opt.bits}, {"meshes", json::array()}};
     if (opt.report.empty()) {
       const auto t0 = std::chrono::steady_clock::now();
       for (const auto& path : opt.meshes) all["meshes"].push_back(run_mesh(path, opt, cases));

@@ -103,7 +103,8 @@ struct Detection_result {
 /// The decision on extracted bits: their correlation with the bits of `key` (and of the
 /// record's message), its exact p-value among the bits not erased, and the message read
 /// from the extracted bits. The message decoder gets the extracted bits as its soft values,
-/// so today it decides on hard values (±1, 0 for an erasure).
+/// so it decides on hard values (±1, 0 for an erasure); Watermark_detector falls back on the
+/// informed detector's soft values when these fail the CRC.
 inline Detection_result decide_watermark(const std::vector<int>& extracted, const Watermark_record& record,
                                          const std::string& key,
                                          double max_false_positive_rate = defaults::max_false_positive_rate)

@@ -8,9 +8,11 @@
 ///
 /// The decoder takes one soft value in [-1, +1] per watermark bit: its sign is the bit (+1 is
 /// a one, -1 a zero), its magnitude the confidence, and 0 means the bit is erased (its vertex
-/// was cropped away). The extractors of extraction.h deliver hard values today, so detection
-/// (decide_watermark()) passes ±1 and 0: the Viterbi search then weighs every bit alike and
-/// only erasures carry no weight; an extractor with confidences can pass them unchanged. After attacks a sizeable fraction of the signs can be wrong, and
+/// was cropped away). Detection reads the message twice when it must: first from the sign
+/// test's hard bits (decide_watermark(): ±1 and 0, every bit weighed alike and only erasures
+/// without weight), then, if that fails its CRC, from the informed detector's values y_k /
+/// max |y_k| (decide_informed()), whose magnitudes are the weights of the matched filter, so
+/// unreliable bits count for less. After attacks a sizeable fraction of the signs can be wrong, and
 /// cropping erases whole regions at once. The message therefore goes through four layers:
 ///
 /// 1. **Payload**: the L bytes of the text (1 <= L <= 255; the decoder is told L, which the
@@ -306,7 +308,7 @@ inline std::vector<int> encode_message(const std::string& text, const std::strin
 /// (a wrong payload passes the check with probability 2^-32) rather than a garbled text.
 ///
 /// \param soft one value per watermark bit, in the embedded order, as extracted: its sign is
-///   the bit, its magnitude the confidence (detection passes hard values, ±1), 0 an erased bit; a non-finite value is treated as
+///   the bit, its magnitude the confidence, 0 an erased bit; a non-finite value is treated as
 ///   erased. `soft.size()` must be the `total_bits` used by `encode_message()`.
 /// \param message_bytes the length in bytes of the embedded message
 /// \param key the watermark key

@@ -339,7 +339,8 @@ int cmd_embed(const std::vector<std::string>& args)
               << (r.message_bytes ? " (a " + std::to_string(r.message_bytes) + "-byte message)" : std::string())
               << " in " << r.marked.size() << " vertices of level " << r.level << " (" << (r.closed_loop ? "closed" : "open")
               << " loop)\n"
-              << "distortion: RMS " << dist.rms << ", max " << dist.max << " of the bounding-box diagonal\n"
+              << "distortion: surface RMS " << dist.rms << ", max " << dist.max << ", vertex RMS " << r.rms
+              << " of the bounding-box diagonal\n"
               << "wrote " << output << " and " << record_path << " in " << clock.seconds() << " s\n";
   }
   return 0;

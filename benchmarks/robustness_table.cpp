@@ -72,13 +72,6 @@ const char* const usage_line =
 constexpr double default_benchmark_budget = 2e-4; // of the diagonal, larger one-sided surface RMS
 const std::string table_message = "cgal_wm 26"; // 10 bytes: message_capacity(250)
 
-// The longest prefix of table_message that the bits the paper protocol fits for `key` on
-// `original` hold (empty when not even one byte fits).
-std::string paper_message(const Mesh& original, const std::string& key)
-{
-  const auto bits = cgal_wm::Watermark_embedder<K>(original).embed(key).record.bits;
-  return table_message.substr(0, std::min(table_message.size(), cgal_wm::message_capacity(bits)));
-}
 
 struct Options {
   std::vector<std::string> meshes, keys{"table-key-1", "table-key-2"}, protocols{"paper", "benchmark"}, only;
@@ -109,13 +102,19 @@ struct Marked {
   json distortion;
 };
 
-// Embeds `key` (and `message`, when not empty) into `original` with `o`; the detector shares
-// the embedder's pyramid.
+// Embeds `key` into `original` with `o`; with `with_message`, the longest prefix of
+// table_message that the bits which fit hold (learnt from a plain embedding with the same
+// pyramid; no text when not even one byte fits). The detector shares the embedder's pyramid.
 Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedding_options& o,
-             cgal_wm::Detection_statistic statistic, const std::string& message = std::string())
+             cgal_wm::Detection_statistic statistic, bool with_message = false)
 {
   const cgal_wm::Watermark_embedder<K> embedder(original, o);
-  const auto r = message.empty() ? embedder.embed(key) : embedder.embed_message(key, message);
+  auto r = embedder.embed(key);
+  std::string message;
+  if (with_message) {
+    message = table_message.substr(0, std::min(table_message.size(), cgal_wm::message_capacity(r.record.bits)));
+    if (!message.empty()) r = embedder.embed_message(key, message);
+  }
   Marked m;
   m.mesh = original;
   cgal_wm::set_positions(m.mesh, r.positions);
@@ -273,8 +272,7 @@ json run_mesh(const std::string& path, const Options& opt, const std::vector<rob
       std::cerr << "robustness_table: " << name << ", " << key << ", " << protocol << " protocol\n";
       const auto t0 = std::chrono::steady_clock::now();
       const Marked m = protocol == "paper"
-                           ? embed(original, key, cgal_wm::Embedding_options(), opt.statistic,
-                                   paper_message(original, key))
+                           ? embed(original, key, cgal_wm::Embedding_options(), opt.statistic, true)
                            : embed_benchmark(original, key, opt.statistic, opt.budget, opt.bits);
       json run{{"key", key}, {"protocol", protocol}, {"distortion", m.distortion}, {"attacks", json::array()}};
       for (const auto& c : cases) run["attacks"].push_back(run_case(original, m, key, c, seed));

@@ -1,11 +1,12 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
 //
-// bench_fingerprint MESH [--loop K] [--copies C] [--open-loop]
+// bench_fingerprint MESH [--loop K] [--copies C] [--check D] [--open-loop]
 //
 // The throughput of fingerprinting: MESH (optionally Loop-subdivided K times first) gets one
 // Watermark_embedder, which then marks C copies (default 10) with the keys buyer-1 ... buyer-C
 // (closed loop unless --open-loop). Every copy is tested with its own buyer's record and key,
-// and once with the record and key of the next buyer (which must not detect). Each record
+// and once with the record and key of the next buyer (which must not detect); --check D tests
+// only the first D copies (default all). Each record
 // marks its own vertices, so detection needs one Watermark_detector per buyer; here they share
 // the embedder's pyramid ("detector_build_seconds"), and one detector rebuilt from the
 // original alone is timed as well ("standalone_detector_seconds"). Prints one JSON object; times are medians over
@@ -25,9 +26,12 @@
 #include "bench_util.h"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <chrono>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -39,17 +43,18 @@ namespace {
 using bench::median;
 using bench::seconds_since;
 
-const char* const usage_line = "usage: bench_fingerprint MESH [--loop K] [--copies C] [--open-loop]\n";
+const char* const usage_line = "usage: bench_fingerprint MESH [--loop K] [--copies C] [--check D] [--open-loop]\n";
 
 } // namespace
 
 int main(int argc, char** argv)
 {
-  std::size_t loop = 0, copies = 10;
+  std::size_t loop = 0, copies = 10, check = 0;
   bool open_loop = false;
   bench::Command_line cl("bench_fingerprint", usage_line);
   cl.integer("--loop", loop, 0, 6, "  --loop K     Loop-subdivide the mesh K times first (default 0)\n")
       .integer("--copies", copies, 2, 999999999, "  --copies C   buyers' copies to mark, at least 2 (default 10)\n")
+      .integer("--check", check, 1, 999999999, "  --check D    detect only the first D copies (default all)\n")
       .flag("--open-loop", open_loop, "  --open-loop  the paper's open-loop embedding (default: closed loop)\n");
   return cl.run(argc, argv, [&](const std::vector<std::string>& positional) {
     Mesh mesh;
@@ -63,14 +68,27 @@ int main(int argc, char** argv)
     const cgal_wm::Watermark_embedder<K> embedder(mesh, options);
     const double pyramid_seconds = seconds_since(t0);
 
+    // Only the copies the detection checks are kept whole (copy checked + 1 is the cross
+    // test's); of the others the record and a digest of the positions are kept, so that the
+    // embedding loop allocates as a writer of copies would, not 2.5 MB more per copy.
+    const std::size_t checked = check ? std::min(check, copies) : copies;
+    const std::size_t kept = std::min(copies, checked + 1);
+    const auto digest = [](const std::vector<K::Point_3>& p) {
+      return cgal_wm::mesh_digest(p, std::vector<std::array<std::uint32_t, 3>>());
+    };
     std::vector<std::string> keys;
     std::vector<cgal_wm::Embedding_result<K>> marked;
+    std::vector<cgal_wm::Watermark_record> records;
+    std::vector<std::uint64_t> digests;
     std::vector<double> embed_times;
     for (std::size_t c = 0; c < copies; ++c) {
       keys.push_back("buyer-" + std::to_string(c + 1));
       t0 = std::chrono::steady_clock::now();
-      marked.push_back(embedder.embed(keys.back()));
+      auto r = embedder.embed(keys.back());
       embed_times.push_back(seconds_since(t0));
+      digests.push_back(digest(r.positions));
+      records.push_back(r.record);
+      if (c < kept) marked.push_back(std::move(r));
     }
     double embed_total = 0.;
     for (double t : embed_times) embed_total += t;
@@ -78,7 +96,7 @@ int main(int argc, char** argv)
     // of a long batch (the copies are the same; checked below).
     bool warm_same = true;
     t0 = std::chrono::steady_clock::now();
-    for (std::size_t c = 0; c < copies; ++c) warm_same = warm_same && embedder.embed(keys[c]).positions == marked[c].positions;
+    for (std::size_t c = 0; c < copies; ++c) warm_same = warm_same && digest(embedder.embed(keys[c]).positions) == digests[c];
     const double warm_total = seconds_since(t0);
 
     // Buyer c's detector tests copy c (must detect) and copy c+1 (must not).
@@ -86,7 +104,7 @@ int main(int argc, char** argv)
     bool all_detected = true, cross_detected = false;
     double own_min = std::numeric_limits<double>::infinity(), own_max_p = 0.;
     double cross_max = -std::numeric_limits<double>::infinity(), cross_min_p = 1.;
-    for (std::size_t c = 0; c < copies; ++c) {
+    for (std::size_t c = 0; c < checked; ++c) {
       t0 = std::chrono::steady_clock::now();
       const cgal_wm::Watermark_detector<K> detector(embedder, marked[c].record);
       build_times.push_back(seconds_since(t0));
@@ -98,7 +116,7 @@ int main(int argc, char** argv)
       own_min = std::min(own_min, own.correlation);
       own_max_p = std::max(own_max_p, own.p_value);
 
-      const auto cross = detector.detect(marked[(c + 1) % copies].positions, keys[c]);
+      const auto cross = detector.detect(marked[(c + 1) % kept].positions, keys[c]);
       cross_detected = cross_detected || cross.detected;
       cross_max = std::max(cross_max, cross.correlation);
       cross_min_p = std::min(cross_min_p, cross.p_value);
@@ -110,11 +128,12 @@ int main(int argc, char** argv)
     out["vertices"] = mesh.number_of_vertices();
     out["closed_loop"] = !open_loop;
     out["copies"] = copies;
+    out["checked_copies"] = checked;
     // Each key picks its own vertices (and possibly level): report the range of bits.
-    std::size_t min_bits = marked.front().record.bits, max_bits = min_bits;
-    for (const auto& m : marked) {
-      min_bits = std::min(min_bits, m.record.bits);
-      max_bits = std::max(max_bits, m.record.bits);
+    std::size_t min_bits = records.front().bits, max_bits = min_bits;
+    for (const auto& r : records) {
+      min_bits = std::min(min_bits, r.bits);
+      max_bits = std::max(max_bits, r.bits);
     }
     out["bits"] = min_bits;
     if (max_bits != min_bits) out["max_bits"] = max_bits;
@@ -123,6 +142,12 @@ int main(int argc, char** argv)
     out["pyramid_seconds"] = pyramid_seconds;
     out["embed_seconds"] = median(embed_times);
     out["first_embed_seconds"] = embed_times.front(); // includes filling the embedder's level cache
+    {
+      // a copy on a level no earlier copy used first computes that level's responses
+      std::map<std::string, std::size_t> levels;
+      for (const auto& r : records) ++levels[std::to_string(r.level)];
+      out["copies_per_level"] = levels;
+    }
     out["copies_per_second"] = double(copies) / embed_total;
     // after the first copy, which analyses the levels and computes the closed loop's responses
     out["later_copies_per_second"] = double(copies - 1) / (embed_total - embed_times.front());

@@ -121,10 +121,28 @@ public:
     for (std::size_t i0 = 0; i0 < N; i0 += block) {
       const std::size_t n = std::min(block, N - i0);
       for (auto& s : sum) std::fill(s, s + n, 0.);
-      for (std::size_t j = 0; j < M; ++j) {
+      double *sx = sum[0], *sy = sum[1], *sz = sum[2];
+      // Four columns a pass read the sums once for four products: half the time of one column
+      // a pass at 100k vertices, where the columns' bandwidth bounds it. Every sum still adds
+      // the columns one by one in their order, so the positions are the same bit for bit.
+      std::size_t j = 0;
+      for (; j + 4 <= M; j += 4) {
+        const double *f0 = cols[j]->fine.data() + i0, *f1 = cols[j + 1]->fine.data() + i0,
+                     *f2 = cols[j + 2]->fine.data() + i0, *f3 = cols[j + 3]->fine.data() + i0;
+        const double x0 = delta[j], x1 = delta[j + 1], x2 = delta[j + 2], x3 = delta[j + 3];
+        const double y0 = delta[M + j], y1 = delta[M + j + 1], y2 = delta[M + j + 2], y3 = delta[M + j + 3];
+        const double z0 = delta[2 * M + j], z1 = delta[2 * M + j + 1], z2 = delta[2 * M + j + 2],
+                     z3 = delta[2 * M + j + 3];
+        for (std::size_t i = 0; i < n; ++i) {
+          const double a = f0[i], b = f1[i], c = f2[i], d = f3[i];
+          sx[i] = (((sx[i] + a * x0) + b * x1) + c * x2) + d * x3;
+          sy[i] = (((sy[i] + a * y0) + b * y1) + c * y2) + d * y3;
+          sz[i] = (((sz[i] + a * z0) + b * z1) + c * z2) + d * z3;
+        }
+      }
+      for (; j < M; ++j) {
         const double* f = cols[j]->fine.data() + i0;
         const double dx = delta[j], dy = delta[M + j], dz = delta[2 * M + j];
-        double *sx = sum[0], *sy = sum[1], *sz = sum[2];
         for (std::size_t i = 0; i < n; ++i) {
           const double v = f[i];
           sx[i] += v * dx;

@@ -55,10 +55,13 @@ void check_recovers_random_similarities(const std::string& name)
 
 TEST_CASE("the registration of a fixed cropped, moved copy is pinned bit for bit", "[registration][pinned]")
 {
-  // Reference hashes of (rotation, translation, scale, residual, iterations), recorded from the
-  // implementation before it was split into stages.
-  for (const auto& [name, expected] : {std::make_pair("head", std::uint64_t(0x4a61a0a372282eceULL)),
-                                     std::make_pair("elephant", std::uint64_t(0xe109f15a40ce2ed6ULL))}) {
+  // Reference hashes of (rotation, translation, scale, residual, iterations), recorded when
+  // each closest-point search began to start from the point's last partner (an exact search
+  // either way, but a point at equal distance from two faces may now get the other face's
+  // normal, so the transform moved in its last bits: the worst vertex error is 3e-12 of the
+  // diagonal on head, 8e-13 on elephant).
+  for (const auto& [name, expected] : {std::make_pair("head", std::uint64_t(0xc856b5416508afbaULL)),
+                                     std::make_pair("elephant", std::uint64_t(0xd8fab576b54a2d4bULL))}) {
     const Mesh m = test::load(name);
     const double diag = test::diagonal(m);
     const Mesh suspect = test_geometry::cropped_moved(m, diag);

@@ -122,8 +122,16 @@ struct Point_pairs {
 template <typename TriangleMesh, typename VertexPointMap>
 class Registration_target {
   using Point = typename boost::property_traits<VertexPointMap>::value_type;
+  using Tree = Face_tree<TriangleMesh, VertexPointMap>;
 
 public:
+  // A closest point on the original and its face: the start of the next search of the same
+  // suspect point. The search stays exact; a start near the answer only prunes it sooner.
+  struct Hint {
+    typename Tree::Point_and_primitive_id hit;
+    bool known = false;
+  };
+
   Registration_target(const TriangleMesh& tm, const VertexPointMap& vpm)
       : tm_(tm), vpm_(vpm), points_(point_vector(tm, vpm)), vertex_tree_(points_),
         faces_tree_(faces(tm).first, faces(tm).second, tm, vpm)
@@ -133,19 +141,19 @@ public:
   Registration_target(const Registration_target&) = delete; // the trees point into the members
   Registration_target& operator=(const Registration_target&) = delete;
 
-  // The partner of `x` (in the original's frame) and, with normals, the face normal there.
-  void partner(const Eigen::Vector3d& x, Pairing mode, Eigen::Vector3d& y, Eigen::Vector3d& normal) const
+  // The partner of `x` (in the original's frame) and, with normals, the face normal there;
+  // `hint` (surface modes only) starts the search when known and is set to the answer.
+  void partner(const Eigen::Vector3d& x, Pairing mode, Eigen::Vector3d& y, Eigen::Vector3d& normal, Hint& hint) const
   {
     const Point q = to_point<Point>(x);
     if (mode == Pairing::nearest_vertex) {
       y = to_eigen(points_[vertex_tree_.nearest(q)]);
-    } else if (mode == Pairing::nearest_point_and_normal) {
-      const auto hit = faces_tree_.closest_point_and_primitive(q);
-      y = to_eigen(hit.first);
-      normal = unit_face_normal(hit.second, tm_, vpm_);
-    } else {
-      y = to_eigen(faces_tree_.closest_point(q));
+      return;
     }
+    hint.hit = hint.known ? faces_tree_.closest_point_and_primitive(q, hint.hit) : faces_tree_.closest_point_and_primitive(q);
+    hint.known = true;
+    y = to_eigen(hint.hit.first);
+    if (mode == Pairing::nearest_point_and_normal) normal = unit_face_normal(hint.hit.second, tm_, vpm_);
   }
 
 private:
@@ -158,17 +166,19 @@ private:
 
 // Pairs every point of `used` (moved by T) with its partner on the original and keeps all but
 // the `trim` fraction farthest apart (at least 3).
+// `hints`: one per point of `used`, the partners of the previous pairing (Registration_target::Hint).
 template <typename Target>
 Point_pairs pair_up(const Target& target, const std::vector<Eigen::Vector3d>& used, const Similarity& T,
-                    Pairing mode, double trim)
+                    Pairing mode, double trim, std::vector<typename Target::Hint>& hints)
 {
   const bool with_normals = mode == Pairing::nearest_point_and_normal;
   std::vector<Eigen::Vector3d> ys(used.size()), ns(with_normals ? used.size() : 0);
   std::vector<std::pair<double, std::size_t>> order(used.size());
   Eigen::Vector3d unused_normal;
+  hints.resize(used.size());
   for (std::size_t i = 0; i < used.size(); ++i) {
     const Eigen::Vector3d x = T(used[i]);
-    target.partner(x, mode, ys[i], with_normals ? ns[i] : unused_normal);
+    target.partner(x, mode, ys[i], with_normals ? ns[i] : unused_normal, hints[i]);
     order[i] = {(x - ys[i]).squaredNorm(), i};
   }
   const std::size_t keep = std::min(order.size(), std::max<std::size_t>(3, std::size_t(double(used.size()) * (1. - trim))));
@@ -243,13 +253,15 @@ struct Icp_stage {
 template <typename Target>
 Similarity icp(const Target& target, Similarity T, const Icp_stage& stage, double& energy, unsigned& ran)
 {
-  Point_pairs kept = pair_up(target, *stage.used, T, stage.mode, stage.trim);
+  // each pairing starts from the last one's partners: successive steps move points little
+  std::vector<typename Target::Hint> hints;
+  Point_pairs kept = pair_up(target, *stage.used, T, stage.mode, stage.trim, hints);
   energy = kept.energy;
   for (ran = 0; ran < stage.iterations; ++ran) {
     const Similarity next = icp_step(T, kept, stage.mode, stage.s0);
     double moved = 0.;
     for (const auto& x : kept.x) moved += (next(x) - T(x)).squaredNorm();
-    Point_pairs np = pair_up(target, *stage.used, next, stage.mode, stage.trim);
+    Point_pairs np = pair_up(target, *stage.used, next, stage.mode, stage.trim, hints);
     const bool done = np.energy >= energy || std::sqrt(moved / double(kept.x.size())) < stage.min_motion;
     if (np.energy <= energy) {
       T = next;

@@ -173,11 +173,11 @@ int main(int argc, char** argv)
       nlohmann::json kj{{"key", key}, {"bits", marked.record.bits}, {"level", marked.record.level},
                         {"vertex_rms", marked.record.rms}, {"message_bytes", marked.record.message_bytes},
                         {"reference_seconds", bench::seconds_since(t)}};
-      const double mark_norm = std::sqrt(sum_squared_distance(marked.positions, o));
       kj["model_cosine"] = model_cosine(ref, marked, o, key);
       for (const auto& [name, apply] : attacks(original, ref, marked.record.largest_side)) {
         const Positions s = apply(marked.positions);
         const double sigma = std::sqrt(sum_squared_distance(s, marked.positions) / (3. * double(s.size())));
+        const double bound = bench::matched_filter_bound(o, marked.positions, s, {}, marked.record.diagonal);
         const auto d = sign.detect(s, key);
         t = std::chrono::steady_clock::now();
         const auto r = cgal_wm::detect_informed(ref, s, key);
@@ -191,7 +191,7 @@ int main(int argc, char** argv)
                                {"informed_detected", r.detected},
                                {"informed_message", r.message_valid},
                                {"filter", r.filter.description()},
-                               {"z_bound", sigma > 0. ? mark_norm / sigma : -1.},
+                               {"z_bound", std::isfinite(bound) ? bound : -1.},
                                {"sigma_over_diagonal", sigma / marked.record.diagonal},
                                {"informed_seconds", seconds}};
       }

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <iostream>
@@ -30,6 +31,29 @@ inline double median(std::vector<double> v)
 }
 
 // A positive integer, or false: std::stoul alone would accept "-3" and "12abc".
+// The matched-filter bound on the z-score of a suspect in the original's connectivity and
+// vertex order: |D| / sigma, with D = marked - original the mark's displacement field and
+// sigma^2 = |suspect - marked|^2 / (3 n) the per-coordinate mean square of the attack's change
+// taken as white noise, both over the n vertices not flagged in `missing` (empty: none) whose
+// suspect position is finite. NaN when the attack left no change (below 1e-12 of `diagonal`).
+template <typename Point>
+double matched_filter_bound(const std::vector<Point>& original, const std::vector<Point>& marked,
+                            const std::vector<Point>& suspect, const std::vector<char>& missing, double diagonal)
+{
+  double mark = 0., residual = 0.;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < original.size(); ++i) {
+    if (!missing.empty() && missing[i]) continue;
+    const double r2 = (suspect[i] - marked[i]).squared_length();
+    if (!std::isfinite(r2)) continue;
+    mark += (marked[i] - original[i]).squared_length();
+    residual += r2;
+    ++n;
+  }
+  if (n == 0 || residual <= 1e-24 * diagonal * diagonal * double(n)) return std::nan("");
+  return std::sqrt(mark * 3. * double(n) / residual);
+}
+
 inline bool parse_positive(const std::string& s, std::size_t& out)
 {
   if (s.empty() || s.size() > 9 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))

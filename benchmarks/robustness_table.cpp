@@ -95,7 +95,7 @@ std::vector<std::string> split(const std::string& s)
 struct Marked {
   Mesh mesh;
   std::vector<K::Point_3> positions; // the marked positions, in the original's vertex order
-  std::vector<K::Vector_3> mark;     // marked - original, per vertex
+  std::vector<K::Point_3> original;  // the original's positions
   std::vector<int> watermark;
   std::string message;               // the embedded text, empty when none
   std::unique_ptr<cgal_wm::Watermark_detector<K>> detector;
@@ -119,8 +119,7 @@ Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedd
   m.mesh = original;
   cgal_wm::set_positions(m.mesh, r.positions);
   m.positions = r.positions;
-  const auto& op = embedder.pyramid().original_positions();
-  for (std::size_t i = 0; i < op.size(); ++i) m.mark.push_back(r.positions[i] - op[i]);
+  m.original = embedder.pyramid().original_positions();
   m.watermark = r.watermark;
   m.message = message;
   m.detector = std::make_unique<cgal_wm::Watermark_detector<K>>(embedder, r.record);
@@ -177,26 +176,6 @@ double bit_error_rate(const std::vector<int>& extracted, const std::vector<int>&
   return w.empty() ? 0. : e / double(w.size());
 }
 
-// The matched-filter z-score of the file comment: |D| / sigma over the vertices present,
-// sigma^2 = |aligned - marked|^2 / (3 n). Not finite (NaN) when the attack left no residual.
-double matched_filter_bound(const Marked& m, const cgal_wm::Copy_alignment<K::Point_3>& a)
-{
-  double mark = 0., residual = 0.;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < m.mark.size(); ++i) {
-    if (!a.missing.empty() && a.missing[i]) continue;
-    const K::Vector_3 r = a.positions[i] - m.positions[i];
-    const double r2 = r.squared_length();
-    if (!std::isfinite(r2)) continue;
-    mark += m.mark[i].squared_length();
-    residual += r2;
-    ++n;
-  }
-  const double diagonal = m.detector->record().diagonal;
-  if (n == 0 || residual <= 1e-24 * diagonal * diagonal * double(n)) return std::nan("");
-  return std::sqrt(mark * 3. * double(n) / residual);
-}
-
 // Attacks the marked copy with `c` and detects with the right and a wrong key, on one
 // alignment of the suspect (what detect_copy() does for each key).
 json run_case(const Mesh& original, const Marked& m, const std::string& key, const robustness::Case& c,
@@ -213,7 +192,7 @@ json run_case(const Mesh& original, const Marked& m, const std::string& key, con
     const double pfa = cgal_wm::defaults::max_false_positive_rate;
     const auto d = det.detect(a.positions, key, pfa, missing);
     const auto w = det.detect(a.positions, "wrong-" + key, pfa, missing);
-    const double bound = matched_filter_bound(m, a);
+    const double bound = bench::matched_filter_bound(m.original, m.positions, a.positions, a.missing, m.detector->record().diagonal);
     if (std::isfinite(bound)) j["bound_z"] = bound;
     if (!m.message.empty()) {
       // the sign test's hard bits alone, and the detection's message (those, else the informed

@@ -5,6 +5,7 @@
 
 #include <cgal_wm/internal/indexed_mesh.h>
 #include <cgal_wm/io.h>
+#include <cgal_wm/random.h>
 
 #include <algorithm>
 #include <array>
@@ -268,6 +269,57 @@ TEST_CASE("every mesh format round-trips through the atomic writer", "[io]")
     cgal_wm::read_triangle_mesh(dir / ("m" + ext), back);
     CHECK(back.number_of_faces() == head.number_of_faces());
   }
+}
+
+TEMPLATE_TEST_CASE("an OFF file written reads back to the same doubles and faces", "[io]", test::Mesh,
+                   test::Polyhedron)
+{
+  // head with every coordinate perturbed in its last digits, and values far from 1, so that
+  // the shortest round-trip digits are exercised rather than the file's own short ones
+  const Scratch_dir dir;
+  const Mesh head = test::load("head");
+  Mesh m = head;
+  cgal_wm::Keyed_generator g(std::uint64_t(7));
+  for (auto v : m.vertices()) {
+    const auto p = m.point(v);
+    m.point(v) = test::Point(p.x() * (1. + 1e-9 * g.uniform01()), p.y() * 1e-300 + 1e-310 * g.uniform01(),
+                             p.z() * 1e12 + g.uniform01());
+  }
+  TestType written;
+  CGAL::copy_face_graph(m, written);
+  cgal_wm::write_mesh_atomically(dir / "m.off", written);
+  Mesh back;
+  cgal_wm::read_triangle_mesh(dir / "m.off", back);
+  // what was written, in the order of its vertex and face ranges; faces as index cycles
+  // rotated to start at their smallest index, wherever each mesh starts them
+  const auto cycle = [](std::vector<std::size_t> c) {
+    std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+    return c;
+  };
+  std::vector<test::Point> points;
+  std::map<typename boost::graph_traits<TestType>::vertex_descriptor, std::size_t> index;
+  for (auto v : vertices(written)) {
+    index.emplace(v, points.size());
+    points.push_back(get(CGAL::vertex_point, written, v));
+  }
+  std::vector<std::vector<std::size_t>> polygons;
+  for (auto f : faces(written)) {
+    std::vector<std::size_t> c;
+    for (auto v : CGAL::vertices_around_face(halfedge(f, written), written)) c.push_back(index.at(v));
+    polygons.push_back(cycle(c));
+  }
+  REQUIRE(back.number_of_vertices() == points.size());
+  REQUIRE(back.number_of_faces() == polygons.size());
+  std::size_t same_points = 0, same_faces = 0, i = 0;
+  for (auto v : back.vertices()) same_points += back.point(v) == points[i++];
+  i = 0;
+  for (auto f : back.faces()) {
+    std::vector<std::size_t> c;
+    for (auto v : CGAL::vertices_around_face(back.halfedge(f), back)) c.push_back(std::size_t(v));
+    same_faces += cycle(c) == polygons[i++];
+  }
+  CHECK(same_points == points.size());
+  CHECK(same_faces == polygons.size());
 }
 
 TEST_CASE("unreadable mesh files get one clear error, not a crash or CGAL's messages", "[io]")

@@ -17,7 +17,9 @@
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 #include <CGAL/boost/graph/helpers.h>
 
+#include <charconv>
 #include <functional>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -102,9 +104,57 @@ inline void remove_temporary_files_on_signals() { internal::install_temporary_re
 /// the process.
 inline void remove_temporary_files() noexcept { internal::unlink_registered_temporaries(); }
 
+namespace internal {
+
+// OFF text of `tm` (its internal point map): the vertices in iteration order, each coordinate
+// in the shortest form that reads back as the same double (std::to_chars), then the faces. The
+// same file CGAL::IO::write_OFF() writes at 17 digits, read back to the same doubles, in a
+// tenth of the time: iostream formatting of 17 digits dominated a fingerprint run's copies.
+template <typename TriangleMesh>
+void write_off_text(std::ostream& os, const TriangleMesh& tm)
+{
+  const auto vpm = get(CGAL::vertex_point, tm);
+  auto index = get(CGAL::dynamic_vertex_property_t<std::size_t>(), tm);
+  std::size_t n = 0;
+  for (auto v : vertices(tm)) put(index, v, n++);
+  const auto fs = faces(tm);
+  std::string out = "OFF\n" + std::to_string(n) + ' ' + std::to_string(std::distance(fs.first, fs.second)) + " 0\n";
+  char field[64];
+  const auto append = [&](auto value, char separator) {
+    const auto r = std::to_chars(field, field + sizeof field - 1, value);
+    *r.ptr = separator;
+    out.append(field, r.ptr + 1);
+  };
+  const auto flush = [&](bool always) {
+    if (always || out.size() > (std::size_t(1) << 16)) {
+      os.write(out.data(), std::streamsize(out.size()));
+      out.clear();
+    }
+  };
+  for (auto v : vertices(tm)) {
+    const auto& p = get(vpm, v);
+    append(CGAL::to_double(p.x()), ' ');
+    append(CGAL::to_double(p.y()), ' ');
+    append(CGAL::to_double(p.z()), '\n');
+    flush(false);
+  }
+  std::vector<std::size_t> ids;
+  for (auto f : faces(tm)) {
+    ids.clear();
+    for (auto v : CGAL::vertices_around_face(halfedge(f, tm), tm)) ids.push_back(get(index, v));
+    append(ids.size(), ids.empty() ? '\n' : ' ');
+    for (std::size_t k = 0; k < ids.size(); ++k) append(ids[k], k + 1 == ids.size() ? '\n' : ' ');
+    flush(false);
+  }
+  flush(true);
+}
+
+} // namespace internal
+
 /// \ingroup cgal_wm_io
 /// Writes `tm` to `os` in the format of the file extension `ext` (`.off`, `.obj`, `.ply`,
-/// `.stl`, `.ts`; PLY and STL binary) with 17 significant digits.
+/// `.stl`, `.ts`; PLY and STL binary) with 17 significant digits (OFF: the shortest digits
+/// that read back as the same doubles).
 /// \throws Io_error for another extension, or if CGAL's writer fails.
 template <typename TriangleMesh>
 void write_mesh(std::ostream& os, const std::string& ext, const TriangleMesh& tm)
@@ -114,7 +164,8 @@ void write_mesh(std::ostream& os, const std::string& ext, const TriangleMesh& tm
   const internal::Silence_cerr quiet;
   bool ok = false;
   if (e == ".off") {
-    ok = CGAL::IO::write_OFF(os, tm, np);
+    internal::write_off_text(os, tm);
+    ok = bool(os);
   } else if (e == ".obj") {
     ok = CGAL::IO::write_OBJ(os, tm, np);
   } else if (e == ".ply") {

@@ -27,8 +27,8 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdint>
 #include <chrono>
+#include <cstdint>
 #include <iostream>
 #include <limits>
 #include <map>

@@ -30,7 +30,6 @@ inline double median(std::vector<double> v)
   return n == 0 ? 0. : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
 }
 
-// A positive integer, or false: std::stoul alone would accept "-3" and "12abc".
 // The matched-filter bound on the z-score of a suspect in the original's connectivity and
 // vertex order: |D| / sigma, with D = marked - original the mark's displacement field and
 // sigma^2 = |suspect - marked|^2 / (3 n) the per-coordinate mean square of the attack's change
@@ -54,6 +53,7 @@ double matched_filter_bound(const std::vector<Point>& original, const std::vecto
   return std::sqrt(mark * 3. * double(n) / residual);
 }
 
+// A positive integer, or false: std::stoul alone would accept "-3" and "12abc".
 inline bool parse_positive(const std::string& s, std::size_t& out)
 {
   if (s.empty() || s.size() > 9 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))

@@ -72,7 +72,6 @@ const char* const usage_line =
 constexpr double default_benchmark_budget = 2e-4; // of the diagonal, larger one-sided surface RMS
 const std::string table_message = "cgal_wm 26"; // 10 bytes: message_capacity(250)
 
-
 struct Options {
   std::vector<std::string> meshes, keys{"table-key-1", "table-key-2"}, protocols{"paper", "benchmark"}, only;
   bool unmarked = true;

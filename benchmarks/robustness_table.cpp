@@ -189,8 +189,9 @@ json run_case(const Mesh& original, const Marked& m, const std::string& key, con
     const auto a = cgal_wm::align_copy(det.pyramid(), original, suspect, det.record().diagonal);
     const std::vector<char>* missing = a.missing.empty() ? nullptr : &a.missing;
     const double pfa = cgal_wm::defaults::max_false_positive_rate;
-    const auto d = det.detect(a.positions, key, pfa, missing);
-    const auto w = det.detect(a.positions, "wrong-" + key, pfa, missing);
+    const auto* surface = a.suspect_points.empty() ? nullptr : &a.suspect_points;
+    const auto d = det.detect(a.positions, key, pfa, missing, surface);
+    const auto w = det.detect(a.positions, "wrong-" + key, pfa, missing, surface);
     const double bound = bench::matched_filter_bound(m.original, m.positions, a.positions, a.missing, m.detector->record().diagonal);
     if (std::isfinite(bound)) j["bound_z"] = bound;
     if (!m.message.empty()) {
@@ -209,6 +210,8 @@ json run_case(const Mesh& original, const Marked& m, const std::string& key, con
               {"sign_p_value", d.sign_p_value},
               {"informed_p_value", d.informed_p_value},
               {"informed_z", d.informed_z},
+              {"surface_p_value", d.surface_p_value},
+              {"surface_z", d.surface_z},
               {"detected", d.detected},
               {"bits", d.bits},
               {"erased", d.erased},

@@ -376,6 +376,9 @@ json detection_json(const cgal_wm::Detection_result& d, double pfa, std::size_t 
   j["informed_p_value"] = d.statistic == cgal_wm::Detection_statistic::sign ? json(nullptr) : json(d.informed_p_value);
   j["informed_z"] = d.statistic == cgal_wm::Detection_statistic::sign ? json(nullptr) : json(d.informed_z);
   j["informed_filter"] = d.statistic == cgal_wm::Detection_statistic::sign ? json(nullptr) : json(d.informed_filter);
+  const bool surface = d.statistic != cgal_wm::Detection_statistic::sign && d.resampled;
+  j["surface_p_value"] = surface ? json(d.surface_p_value) : json(nullptr);
+  j["surface_z"] = surface ? json(d.surface_z) : json(nullptr);
   j["registered"] = d.registered;
   if (d.registered) {
     json t;
@@ -404,10 +407,13 @@ void print_detection(const cgal_wm::Detection_result& d, double pfa, std::size_t
   std::cout << (d.detected ? "DETECTED" : "not detected") << ": correlation " << d.correlation << " over " << d.bits
             << " bits (" << d.erased << " erased), p-value " << d.p_value << ", threshold " << d.threshold
             << " at false-positive rate " << pfa << "\n";
-  if (d.statistic != cgal_wm::Detection_statistic::sign)
+  if (d.statistic != cgal_wm::Detection_statistic::sign) {
     std::cout << "statistic " << cgal_wm::statistic_name(d.statistic) << ": sign test p " << d.sign_p_value
               << ", informed p " << d.informed_p_value << " (z " << d.informed_z << ", filter " << d.informed_filter
-              << ")\n";
+              << ")";
+    if (d.resampled) std::cout << ", surface reading p " << d.surface_p_value << " (z " << d.surface_z << ")";
+    std::cout << "\n";
+  }
   if (dropped) std::cout << "dropped " << dropped << " suspect vertices with non-finite coordinates (treated as missing)\n";
   if (!repaired.empty()) std::cout << "suspect " << repaired << "\n";
   if (d.registered) std::cout << "registered: scale " << d.transform.scale << ", residual " << d.registration_residual << "\n";

@@ -56,6 +56,26 @@ Mesh with_positions(const Mesh& m, const std::vector<Point>& p)
   return out;
 }
 
+// The null on one observation: 1,000 random keys; the rate of p <= 0.01 and the smallest p.
+struct Null_run {
+  double rate_below_001 = 0.;
+  double smallest = 1.;
+};
+
+Null_run null_run(const cgal_wm::Watermark_record& record, const cgal_wm::Informed_observation& obs, std::uint64_t seed)
+{
+  Null_run r;
+  std::size_t low = 0;
+  cgal_wm::Keyed_generator g(seed);
+  for (int t = 0; t < 1000; ++t) {
+    const double pv = cgal_wm::decide_informed(record, obs, "random key " + std::to_string(g.next())).p_value;
+    low += pv <= 0.01;
+    r.smallest = std::min(r.smallest, pv);
+  }
+  r.rate_below_001 = double(low) / 1000.;
+  return r;
+}
+
 } // namespace
 
 TEST_CASE("weighted Rademacher tails: exact enumeration, bounds above it, Monte-Carlo below them",
@@ -239,18 +259,11 @@ TEST_CASE("informed detection is calibrated on unmarked attacked copies (1,000 k
   copies.emplace_back("marked, noise 0.2%, other keys", positions_of(marked_noisy));
   for (const auto& [name, p] : copies) {
     const auto obs = cgal_wm::observe_informed(ref, p);
-    std::size_t low = 0;
-    double smallest = 1.;
-    cgal_wm::Keyed_generator g(std::uint64_t(2027));
-    for (int t = 0; t < 1000; ++t) {
-      const double pv = cgal_wm::decide_informed(marked.record, obs, "random key " + std::to_string(g.next())).p_value;
-      low += pv <= 0.01;
-      smallest = std::min(smallest, pv);
-    }
-    INFO(name << " (filter " << obs.filter.description() << "): rate of p <= 0.01 " << double(low) / 1000.
-              << ", smallest p " << smallest);
-    CHECK(double(low) / 1000. <= 0.02);
-    CHECK(smallest > 1e-6);
+    const auto null = null_run(marked.record, obs, 2027);
+    INFO(name << " (filter " << obs.filter.description() << "): rate of p <= 0.01 " << null.rate_below_001
+              << ", smallest p " << null.smallest);
+    CHECK(null.rate_below_001 <= 0.02);
+    CHECK(null.smallest > 1e-6);
   }
 }
 
@@ -315,4 +328,90 @@ TEST_CASE("a smoothed copy that registration rescaled is read through a refitted
   cgal_wm::apply_similarity(moved, cgal_wm::random_similarity(5, 2., 0.5, 2.));
   const auto moved_aligned = cgal_wm::align_copy(e.pyramid(), m, moved, marked.record.diagonal);
   CHECK(cgal_wm::detect_informed(ref, moved_aligned.positions, "owner").detected);
+}
+
+TEST_CASE("the surface reading: calibrated on copies of other connectivity, exact on the mark's own points, "
+          "and it reads a remeshed copy the resampled positions lose",
+          "[informed][surface]")
+{
+  const Mesh m = test::load("head");
+  cgal_wm::Embedding_options opt;
+  opt.bits = 64;
+  opt.target_rms = 1.3e-4; // about 1e-4 of the diagonal in surface RMS, where remeshing wins today
+  const cgal_wm::Watermark_embedder<K> e(m, opt);
+  const auto marked = e.embed("owner");
+  const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
+  const double diagonal = marked.record.diagonal;
+  auto suspect_points = [&](const Mesh& copy) {
+    const auto a = cgal_wm::align_copy(e.pyramid(), m, copy, diagonal);
+    REQUIRE(a.resampled);
+    REQUIRE(a.suspect_points.size() == std::size_t(vertices(copy).size()));
+    return a.suspect_points;
+  };
+
+  SECTION("the marked copy's own vertices: every sign, in any order")
+  {
+    const auto obs = cgal_wm::observe_on_surface(ref, marked.positions);
+    const auto r = cgal_wm::decide_informed(marked.record, obs, "owner");
+    INFO("z " << r.z << " p " << r.p_value);
+    CHECK(r.erased == 0);
+    CHECK(r.p_value < 1e-15);
+    const auto w = cgal_wm::internal::informed_reference_bits(marked.record, "owner");
+    std::size_t agree = 0;
+    for (std::size_t k = 0; k < obs.y.size(); ++k) agree += w[k] * obs.y[k] > 0.;
+    CHECK(agree == marked.record.bits);
+    auto shuffled = marked.positions;
+    std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(5));
+    const auto again = cgal_wm::observe_on_surface(ref, shuffled);
+    for (std::size_t k = 0; k < obs.y.size(); ++k) CHECK(again.y[k] == Approx(obs.y[k]).epsilon(1e-6));
+    // the unmarked original's own vertices: nothing to read
+    const auto plain = cgal_wm::decide_informed(marked.record, cgal_wm::observe_on_surface(ref, positions_of(m)), "owner");
+    CHECK(plain.p_value == 1.);
+  }
+
+  SECTION("a remeshed marked copy is detected, by the detector too")
+  {
+    Mesh remeshed = with_positions(m, marked.positions);
+    cgal_wm::remesh_isotropically(remeshed);
+    const auto a = cgal_wm::align_copy(e.pyramid(), m, remeshed, diagonal);
+    const auto resampled = cgal_wm::detect_informed(ref, a.positions, "owner", &a.missing);
+    const auto surface = cgal_wm::decide_informed(marked.record, cgal_wm::observe_on_surface(ref, a.suspect_points), "owner");
+    INFO("resampled reading z " << resampled.z << " p " << resampled.p_value << "; surface reading z " << surface.z
+                                << " p " << surface.p_value);
+    CHECK(surface.p_value <= 1e-6);
+    const cgal_wm::Watermark_detector<K> det(e, marked.record);
+    const auto d = det.detect_copy(remeshed, "owner");
+    CHECK(d.detected);
+    CHECK(d.surface_p_value == surface.p_value);
+    CHECK(d.informed_p_value == std::min(1., 2. * std::min(resampled.p_value, surface.p_value)));
+    CHECK(d.p_value == cgal_wm::combined_p_value(d.sign_p_value, d.informed_p_value));
+    CHECK_FALSE(det.detect_copy(remeshed, "someone else").detected);
+  }
+
+  SECTION("unmarked and wrong-key copies of other connectivity (1,000 keys each)")
+  {
+    std::vector<std::pair<std::string, std::vector<Point>>> copies;
+    auto add = [&](const std::string& what, Mesh c, auto attack) {
+      attack(c);
+      copies.emplace_back(what, suspect_points(c));
+    };
+    add("remeshed", m, [](Mesh& c) { cgal_wm::remesh_isotropically(c); });
+    add("lindstrom-turk to 1/2", m,
+        [](Mesh& c) { cgal_wm::simplify(c, 0.5, cgal_wm::Simplification_placement::lindstrom_turk); });
+    add("loop subdivision", m, [](Mesh& c) { cgal_wm::subdivide(c, cgal_wm::Subdivision_scheme::loop); });
+    add("noise 0.45%, remeshed", m, [](Mesh& c) {
+      cgal_wm::add_uniform_noise(c, 0.0045, 41);
+      cgal_wm::remesh_isotropically(c);
+    });
+    add("marked, remeshed, other keys", with_positions(m, marked.positions),
+        [](Mesh& c) { cgal_wm::remesh_isotropically(c); });
+    for (const auto& [name, points] : copies) {
+      const auto obs = cgal_wm::observe_on_surface(ref, points);
+      const auto null = null_run(marked.record, obs, 2029);
+      INFO(name << ": rate of p <= 0.01 " << null.rate_below_001 << ", smallest p " << null.smallest << ", residual "
+                << obs.residual_rms);
+      CHECK(null.rate_below_001 <= 0.02);
+      CHECK(null.smallest > 1e-6);
+    }
+  }
 }

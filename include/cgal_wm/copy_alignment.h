@@ -58,6 +58,9 @@ template <typename Point>
 struct Copy_alignment {
   std::vector<Point> positions;   ///< one per original vertex
   std::vector<char> missing;      ///< one flag per original vertex when resampled, else empty
+  /// The suspect's own vertices in the original's frame when resampled (else empty): what
+  /// observe_on_surface() reads.
+  std::vector<Point> suspect_points;
   bool registered = false;        ///< a similarity was applied
   Similarity transform;           ///< suspect -> original frame (identity if not registered)
   double registration_residual = 0.; ///< RMS residual / diagonal of the registration
@@ -163,6 +166,7 @@ Copy_alignment<typename Kernel::Point_3> align_copy(const Mesh_pyramid<Kernel>& 
     a.matched = rs.matched;
     a.projected = rs.projected;
     a.missing_count = rs.missing_count;
+    a.suspect_points = internal::to_points<typename Kernel::Point_3>(get_positions(work));
     a.resampled = true;
   }
   a.resampling_seconds = since(t0);

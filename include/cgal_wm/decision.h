@@ -81,9 +81,16 @@ struct Detection_result {
   /// @{
   Detection_statistic statistic = Detection_statistic::sign; ///< the statistic `p_value` comes from
   double sign_p_value = 1.;     ///< the sign test's p-value (always computed)
-  double informed_p_value = 1.; ///< the informed detector's p-value (1 when it did not run)
-  double informed_z = 0.;       ///< its T / sqrt(sum y^2), information only
-  std::string informed_filter;  ///< the attack filter it estimated (empty when it did not run)
+  /// The informed detector's p-value (1 when it did not run). For a resampled suspect it is
+  /// `min(1, 2 min(p_resampled, surface_p_value))`: the reading of the resampled positions
+  /// and the surface reading of the suspect's own points (observe_on_surface()).
+  double informed_p_value = 1.;
+  double informed_z = 0.;       ///< T / sqrt(sum y^2) of the reading with the smaller p-value, information only
+  /// The attack filter the resampled reading estimated, or "surface" when the surface reading
+  /// had the smaller p-value (empty when the informed detector did not run).
+  std::string informed_filter;
+  double surface_p_value = 1.;  ///< the surface reading's p-value (1 when it did not run)
+  double surface_z = 0.;        ///< its T / sqrt(sum y^2), information only
   /// @}
 
   /// \name Filled by `Watermark_detector::detect_copy()`

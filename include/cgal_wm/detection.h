@@ -99,11 +99,15 @@ public:
 
   /// Tests positions in the original's connectivity and vertex order for the watermark of
   /// `key`, at false-positive rate `max_false_positive_rate`. Vertices flagged in `missing`
-  /// (one flag per vertex, optional) count as erasures.
+  /// (one flag per vertex, optional) count as erasures. When `suspect` was resampled from a
+  /// copy of other connectivity, `surface_points` (optional) are that copy's own vertices in
+  /// the original's frame (Copy_alignment::suspect_points): the informed detector then also
+  /// reads them (observe_on_surface()) and its p-value is the union bound of both readings.
   /// \throws Mismatch_error if `suspect` does not have one position per original vertex.
   Detection_result detect(const std::vector<Point_3>& suspect, const std::string& key,
                           double max_false_positive_rate = defaults::max_false_positive_rate,
-                          const std::vector<char>* missing = nullptr) const
+                          const std::vector<char>* missing = nullptr,
+                          const std::vector<Point_3>* surface_points = nullptr) const
   {
     if (suspect.size() != record_.vertices)
       throw Mismatch_error("cgal_wm: the suspect has " + std::to_string(suspect.size()) + " vertices, the original " +
@@ -113,7 +117,8 @@ public:
                                           record_, key, max_false_positive_rate);
     d.sign_p_value = d.p_value;
     d.statistic = statistic_;
-    if (statistic_ != Detection_statistic::sign) add_informed(d, suspect, key, max_false_positive_rate, missing);
+    if (statistic_ != Detection_statistic::sign)
+      add_informed(d, suspect, key, max_false_positive_rate, missing, surface_points);
     return d;
   }
 
@@ -170,17 +175,30 @@ private:
     return *informed_->reference;
   }
 
-  // Runs the informed detector on `suspect` and decides on the statistic in force.
+  // Runs the informed detector on `suspect` (and, for a resampled suspect, the surface reading
+  // of its own points `surface`) and decides on the statistic in force.
   void add_informed(Detection_result& d, const std::vector<Point_3>& suspect, const std::string& key, double pfa,
-                    const std::vector<char>* missing) const
+                    const std::vector<char>* missing, const std::vector<Point_3>* surface = nullptr) const
   {
     Informed_detection_options o;
     o.max_false_positive_rate = pfa;
-    const auto inf = detect_informed(informed_reference(), suspect, key, missing, o);
+    auto inf = detect_informed(informed_reference(), suspect, key, missing, o);
     d.informed_p_value = inf.p_value;
     d.informed_z = inf.z;
     d.informed_filter = inf.filter.description();
-    d.p_value = statistic_ == Detection_statistic::informed ? inf.p_value : combined_p_value(d.sign_p_value, inf.p_value);
+    if (surface) {
+      const auto on = decide_informed(record_, observe_on_surface(informed_reference(), *surface, o), key, pfa);
+      d.surface_p_value = on.p_value;
+      d.surface_z = on.z;
+      d.informed_p_value = std::min(1., 2. * std::min(inf.p_value, on.p_value));
+      if (on.p_value < inf.p_value) {
+        d.informed_z = on.z;
+        d.informed_filter = "surface";
+      }
+      if (!inf.message_valid && on.message_valid) inf = on;
+    }
+    d.p_value = statistic_ == Detection_statistic::informed ? d.informed_p_value
+                                                            : combined_p_value(d.sign_p_value, d.informed_p_value);
     d.detected = d.p_value <= pfa;
     if (d.has_message && !d.message_valid && inf.message_valid) {
       d.message_valid = true;
@@ -191,7 +209,8 @@ private:
   Detection_result detect_aligned(const Copy_alignment<Point_3>& a, const std::string& key, double pfa) const
   {
     const auto t0 = std::chrono::steady_clock::now();
-    Detection_result r = detect(a.positions, key, pfa, a.missing.empty() ? nullptr : &a.missing);
+    Detection_result r = detect(a.positions, key, pfa, a.missing.empty() ? nullptr : &a.missing,
+                                a.suspect_points.empty() ? nullptr : &a.suspect_points);
     r.extraction_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.registered = a.registered;
     r.transform = a.transform;

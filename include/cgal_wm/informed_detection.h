@@ -25,6 +25,10 @@
 /// carry these signs they are fair coins conditional on y and
 /// `P(T >= t | y)` is the tail of a weighted Rademacher sum, bounded by
 /// `rademacher_p_value()` (statistics.h) — never by a Gaussian approximation.
+///
+/// A suspect of other connectivity can also be read from its own points, on the original's
+/// surface: observe_on_surface() (the surface reading), which the detector combines with the
+/// reading of the resampled positions.
 
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/linear_filters.h>
@@ -35,14 +39,19 @@
 #include <cgal_wm/similarity.h>
 #include <cgal_wm/statistics.h>
 
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -70,6 +79,10 @@ struct Informed_detection_options {
   /// from G^-1(S) - H(O): registration fits a smoothed copy to the original by a similarity
   /// that makes up for the shrinkage, which no filter of the family undoes. Default true.
   bool similarity = true;
+  /// observe_on_surface(): a suspect point whose distance to the original exceeds this many
+  /// times the median distance is left out (geometry the original does not have). Default 6;
+  /// 0 keeps every point.
+  double surface_outlier_factor = 6.;
   /// Decision: detected when the p-value is at most this. Default 1e-6.
   double max_false_positive_rate = 1e-6;
 };
@@ -110,9 +123,10 @@ inline std::vector<int> informed_reference_bits(const Watermark_record& record, 
 
 /// \ingroup cgal_wm_informed
 /// What the informed detector precomputes once per original and record: the sparse fine-mesh
-/// responses `B_j` of the marked vertices and the original's 1-rings. Building costs one
-/// zero-detail synthesis of all marked vertices at once (the embedder's response columns);
-/// memory is the responses' support (a few rings around each marked vertex) plus the rings.
+/// responses `B_j` of the marked vertices and the original's 1-rings and faces. Building costs
+/// one zero-detail synthesis of all marked vertices at once (the embedder's response columns);
+/// memory is the responses' support (a few rings around each marked vertex) plus the rings
+/// and faces.
 template <typename Kernel = CGAL::Exact_predicates_inexact_constructions_kernel>
 class Informed_reference {
 public:
@@ -137,6 +151,7 @@ public:
     }
     if (bits != record.bits) throw Record_error("cgal_wm: the record's marked vertices do not carry its bits");
     adjacency_ = internal::vertex_adjacency(N, pyramid.fine_faces());
+    faces_ = pyramid.fine_faces();
     original_.reserve(3 * N);
     for (const auto& p : pyramid.original_positions())
       for (int c = 0; c < 3; ++c) original_.push_back(CGAL::to_double(p[c]));
@@ -151,6 +166,8 @@ public:
   const internal::Vertex_adjacency& adjacency() const { return adjacency_; }
   /// The original's positions, x y z per vertex.
   const std::vector<double>& original() const { return original_; }
+  /// The original's faces (vertex indices).
+  const std::vector<internal::Face_indices>& faces() const { return faces_; }
   /// Sparse fine response (vertex, value) to a unit coarse offset of marked vertex j (record order).
   const std::vector<std::pair<internal::Index, double>>& response(std::size_t j) const { return responses_[j]; }
   /// The embedding's linear model (M x M, record order): coarse offsets = this x the goals
@@ -196,6 +213,7 @@ private:
 
   Watermark_record record_;
   internal::Vertex_adjacency adjacency_;
+  std::vector<internal::Face_indices> faces_;
   std::vector<double> original_;
   std::vector<std::vector<std::pair<internal::Index, double>>> responses_;
   Eigen::MatrixXd goal_to_offset_, coarse_response_;
@@ -314,6 +332,178 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
     for (unsigned c = 0; c < rec.marked[j].bits; ++c)
       out.y.push_back(present[rec.marked[j].vertex] && v > 0. ? rec.marked[j].min_edge * e(Eigen::Index(j), c) / v : 0.);
   }
+  return out;
+}
+
+namespace internal {
+
+// Where a point meets the original: the nearest face, the barycentric coordinates of the
+// nearest point in it and the signed distance along the face's unit normal.
+struct Surface_foot {
+  std::size_t face = 0;
+  std::array<double, 3> beta{};
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double distance = 0.;
+};
+
+// Barycentric coordinates of `q` (a point of the triangle a b c) by least squares, clamped
+// to the triangle.
+inline std::array<double, 3> barycentric(const Eigen::Vector3d& q, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                         const Eigen::Vector3d& c)
+{
+  const Eigen::Vector3d u = b - a, v = c - a, w = q - a;
+  const double uu = u.dot(u), uv = u.dot(v), vv = v.dot(v), wu = w.dot(u), wv = w.dot(v);
+  const double det = uu * vv - uv * uv;
+  if (!(det > 0.)) return {1., 0., 0.};
+  double s = std::clamp((vv * wu - uv * wv) / det, 0., 1.), t = std::clamp((uu * wv - uv * wu) / det, 0., 1.);
+  if (s + t > 1.) {
+    const double sum = s + t;
+    s /= sum;
+    t /= sum;
+  }
+  return {1. - s - t, s, t};
+}
+
+// The feet of `points` on the original of `ref` (an AABB tree over its non-degenerate faces);
+// a point with a non-finite coordinate gets no foot (std::nullopt).
+template <typename Kernel>
+std::vector<std::optional<Surface_foot>> surface_feet(const Informed_reference<Kernel>& ref,
+                                                      const std::vector<typename Kernel::Point_3>& points)
+{
+  using Point = typename Kernel::Point_3;
+  using Triangle = typename Kernel::Triangle_3;
+  using Primitive = CGAL::AABB_triangle_primitive<Kernel, typename std::vector<Triangle>::const_iterator>;
+  const auto& x = ref.original();
+  auto at = [&](Index v) { return Eigen::Vector3d(x[3 * v], x[3 * v + 1], x[3 * v + 2]); };
+  std::vector<Triangle> triangles;
+  std::vector<std::size_t> face_of;
+  std::vector<Eigen::Vector3d> normals;
+  for (std::size_t f = 0; f < ref.faces().size(); ++f) {
+    const auto& t = ref.faces()[f];
+    const Eigen::Vector3d n = (at(t[1]) - at(t[0])).cross(at(t[2]) - at(t[0]));
+    if (!(n.norm() > 0.)) continue;
+    auto p = [&](Index v) { return Point(x[3 * v], x[3 * v + 1], x[3 * v + 2]); };
+    triangles.emplace_back(p(t[0]), p(t[1]), p(t[2]));
+    face_of.push_back(f);
+    normals.push_back(n.normalized());
+  }
+  std::vector<std::optional<Surface_foot>> feet(points.size());
+  if (triangles.empty()) return feet;
+  CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>> tree(triangles.cbegin(), triangles.cend());
+  tree.accelerate_distance_queries();
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    const Eigen::Vector3d q(CGAL::to_double(points[j].x()), CGAL::to_double(points[j].y()),
+                            CGAL::to_double(points[j].z()));
+    if (!q.allFinite()) continue;
+    const auto hit = tree.closest_point_and_primitive(points[j]);
+    const auto k = std::size_t(hit.second - triangles.cbegin());
+    const auto& t = ref.faces()[face_of[k]];
+    const Eigen::Vector3d foot(CGAL::to_double(hit.first.x()), CGAL::to_double(hit.first.y()),
+                               CGAL::to_double(hit.first.z()));
+    feet[j] = Surface_foot{face_of[k], barycentric(foot, at(t[0]), at(t[1]), at(t[2])), normals[k],
+                           normals[k].dot(q - foot)};
+  }
+  return feet;
+}
+
+} // namespace internal
+
+/// \ingroup cgal_wm_informed
+/// The surface reading: the observation of the file documentation read from the suspect's own
+/// points instead of positions in the original's connectivity, for a suspect whose
+/// connectivity differs (docs/algorithm.md §10). Remeshing, subdivision and decimation leave
+/// points on or near the marked surface, while resampling onto the original reads between
+/// them, where the suspect's flat faces miss the curved surface by more than the mark.
+///
+/// Each point p of `points` (already in the original's frame) meets the original at its
+/// nearest point f, with the face's unit normal n: `d = n . (p - f)`. The model of d is the
+/// normal component at f of the mark's fine field, `n . sum_i delta_i B_i(f)` (B_i interpolated
+/// in the face), linear in the 3M coarse offsets delta; the tangential part of the mark is not
+/// seen. Points farther than `o.surface_outlier_factor` times the median |d| are left out.
+/// The ridge least-squares estimate of delta is mapped through the closed loop's response J to
+/// the re-analysed offsets e, and y_k is `a_k e_k / var(e_k)` as in observe_informed(). All of
+/// this depends on the original, the record and the points, never on a key's signs, so
+/// decide_informed() gives a conservative p-value for it too.
+///
+/// Cost: an AABB tree over the original's faces and one nearest-point query per point; a
+/// (points x 3M) design matrix in blocks, its 3M x 3M Gram matrix and factorisation.
+/// \return the observation; its filter is the identity, its similarity the identity, its
+///   residual RMS that of d after the fit over the points kept, relative to the diagonal.
+template <typename Kernel>
+Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
+                                        const std::vector<typename Kernel::Point_3>& points,
+                                        const Informed_detection_options& o = Informed_detection_options())
+{
+  const Watermark_record& rec = ref.record();
+  const std::size_t N = ref.vertex_count(), M = rec.marked.size(), U = 3 * M;
+  Informed_observation out;
+  out.y.assign(rec.bits, 0.);
+  const auto feet = internal::surface_feet(ref, points);
+  std::vector<double> distances;
+  for (const auto& f : feet)
+    if (f) distances.push_back(std::abs(f->distance));
+  if (M == 0 || distances.empty()) return out;
+  std::nth_element(distances.begin(), distances.begin() + std::ptrdiff_t(distances.size() / 2), distances.end());
+  const double cut = o.surface_outlier_factor > 0. ? o.surface_outlier_factor * distances[distances.size() / 2]
+                                                   : std::numeric_limits<double>::infinity();
+  // responses, M per fine vertex
+  std::vector<double> R(N * M, 0.);
+  for (std::size_t i = 0; i < M; ++i)
+    for (const auto& [v, b] : ref.response(i)) R[std::size_t(v) * M + i] = b;
+  // A^T A and A^T d over the kept points, rows of A = n (x) sum_c beta_c R(v_c), in blocks
+  constexpr std::size_t block = 2048;
+  const auto u = Eigen::Index(U), m = Eigen::Index(M), b = Eigen::Index(block);
+  Eigen::MatrixXd AtA = Eigen::MatrixXd::Zero(u, u), A(u, b);
+  Eigen::VectorXd Atd = Eigen::VectorXd::Zero(u), d(b);
+  double dd = 0.;
+  std::size_t rows = 0, kept = 0;
+  auto flush = [&] {
+    if (rows == 0) return;
+    const auto a = A.leftCols(Eigen::Index(rows));
+    AtA.noalias() += a * a.transpose();
+    Atd.noalias() += a * d.head(Eigen::Index(rows));
+    rows = 0;
+  };
+  for (const auto& f : feet) {
+    if (!f || !(std::abs(f->distance) <= cut)) continue;
+    auto col = A.col(Eigen::Index(rows));
+    col.setZero();
+    for (int c = 0; c < 3; ++c) {
+      const double* r = &R[std::size_t(ref.faces()[f->face][std::size_t(c)]) * M];
+      for (std::size_t i = 0; i < M; ++i)
+        for (int k = 0; k < 3; ++k) col[Eigen::Index(3 * i + std::size_t(k))] += f->beta[std::size_t(c)] * r[i] * f->normal[k];
+    }
+    d[Eigen::Index(rows)] = f->distance;
+    dd += f->distance * f->distance;
+    ++kept;
+    if (++rows == block) flush();
+  }
+  flush();
+  Eigen::MatrixXd gram = AtA;
+  gram.diagonal().array() += 1e-3 * gram.diagonal().mean() + std::numeric_limits<double>::min();
+  const Eigen::LDLT<Eigen::MatrixXd> solver(gram);
+  const Eigen::VectorXd delta = solver.solve(Atd);
+  const Eigen::MatrixXd inverse = solver.solve(Eigen::MatrixXd::Identity(u, u));
+  const double rss = std::max(0., dd - 2. * delta.dot(Atd) + delta.dot(AtA * delta));
+  out.residual_rms = std::sqrt(rss / double(std::max<std::size_t>(1, kept))) / rec.diagonal;
+  // e = J delta per coordinate, var(e_jc) = J_j K_cc J_j^T (K the inverse's c block)
+  const Eigen::MatrixXd& J = ref.coarse_response();
+  Eigen::MatrixXd e(m, 3), var(m, 3), K(m, m);
+  for (int c = 0; c < 3; ++c) {
+    Eigen::VectorXd dc(m);
+    for (std::size_t i = 0; i < M; ++i) {
+      dc[Eigen::Index(i)] = delta[Eigen::Index(3 * i + std::size_t(c))];
+      for (std::size_t l = 0; l < M; ++l)
+        K(Eigen::Index(i), Eigen::Index(l)) = inverse(Eigen::Index(3 * i + std::size_t(c)), Eigen::Index(3 * l + std::size_t(c)));
+    }
+    e.col(c) = J * dc;
+    var.col(c) = (J * K).cwiseProduct(J).rowwise().sum();
+  }
+  for (std::size_t j = 0, k = 0; j < M; ++j)
+    for (unsigned c = 0; c < rec.marked[j].bits; ++c, ++k) {
+      const double v = var(Eigen::Index(j), Eigen::Index(c));
+      out.y[k] = v > 0. ? rec.marked[j].min_edge * e(Eigen::Index(j), Eigen::Index(c)) / v : 0.;
+    }
   return out;
 }
 

@@ -121,6 +121,7 @@ for k in statistic sign_p_value informed_p_value informed_z informed_filter; do
   check "detect --statistic combined --json has \"$k\"" grep -q "\"$k\":" "$work/out"
 done
 check "the combined statistic is reported" grep -q '"statistic":"combined"' "$work/out"
+cp "$work/out" "$work/smoothed.json"
 s=$(status_of "$tool" detect "$work/original.off" "$work/original.off" --key k1 --record "$work/marked.off.wmrec" --statistic informed)
 check "the informed detector does not detect the unmarked original" test "$s" -eq 1
 s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key k1 --record "$work/marked.off.wmrec" --statistic median)
@@ -131,6 +132,9 @@ check "attack cluster exits 0" test "$s" -eq 0
 s=$(status_of "$tool" detect "$work/original.off" "$work/clustered.off" --key k1 --record "$work/marked.off.wmrec" --json)
 check "a clustered (soup) suspect is decided, not refused" test "$s" -le 1
 check "its repair is reported" grep -q '"suspect_repairs":"read as a polygon soup' "$work/out"
+check "a resampled suspect gets the surface reading's p-value" grep -q '"surface_p_value":[0-9]' "$work/out"
+check "and its z" grep -q '"surface_z":-\?[0-9]' "$work/out"
+check "a same-connectivity suspect has none" sh -c "! grep -q '\"surface_p_value\":[0-9]' '$work/smoothed.json'"
 s=$(status_of "$tool" frobnicate)
 check "unknown verb is an error" test "$s" -ge 2
 check "no temporary files left behind" test -z "$(find "$work" -name '.cgal_wm-*')"

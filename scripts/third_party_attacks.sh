@@ -37,21 +37,39 @@ mkdir -p "$out"
 
 json_get() { python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d.get(sys.argv[2]))' "$@"; }
 
-# meshlab_script NAME DIAG: writes the filter script of attack NAME for a mesh of diagonal DIAG.
+# meshlab_script NAME DIAG OFF: writes the filter script of attack NAME for the mesh OFF (an
+# OFF file, for its mean edge length) of diagonal DIAG.
 meshlab_script() {
-  local name="$1" diag="$2" f="$out/$1.mlx"
+  local name="$1" diag="$2" off="$3" f="$out/$1.mlx"
   local cell; cell=$(python3 -c "print($diag*0.01)")
-  python3 - "$name" "$diag" "$cell" > "$f" <<'PY'
-import sys
+  python3 - "$name" "$diag" "$cell" "$off" > "$f" <<'PY'
+import math, sys
 name, diag, cell = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+def mean_edge(path):
+    words = " ".join(l.split("#")[0] for l in open(path)).split()
+    nv, nf = int(words[1]), int(words[2])
+    pts = [tuple(map(float, words[4 + 3 * i:7 + 3 * i])) for i in range(nv)]
+    k, edges = 4 + 3 * nv, set()
+    for _ in range(nf):
+        n = int(words[k]); f = list(map(int, words[k + 1:k + 1 + n])); k += 1 + n
+        edges.update((min(a, b), max(a, b)) for a, b in zip(f, f[1:] + f[:1]))
+    return sum(math.dist(pts[a], pts[b]) for a, b in edges) / len(edges)
+edge = mean_edge(sys.argv[4]) if name == "remesh" else 0.
 def p(t, n, v, extra=""):
     return f'  <Param type="{t}" value="{v}" name="{n}"{extra}/>'
 absp = lambda n, v: p("RichAbsPerc", n, v, f' min="0" max="{diag}"')
+# quadric edge collapse to `perc` of the faces, with or without optimal vertex placement
+def quadric(perc, optimal):
+    return ("Simplification: Quadric Edge Collapse Decimation", [p("RichInt","TargetFaceNum",0), p("RichFloat","TargetPerc",perc), p("RichFloat","QualityThr",0.3), p("RichBool","PreserveBoundary","false"), p("RichFloat","BoundaryWeight",1), p("RichBool","PreserveNormal","false"), p("RichBool","PreserveTopology","false"), p("RichBool","OptimalPlacement","true" if optimal else "false"), p("RichBool","PlanarQuadric","false"), p("RichFloat","PlanarWeight",0.001), p("RichBool","QualityWeight","false"), p("RichBool","AutoClean","true"), p("RichBool","Selected","false")])
 F = {
  "taubin10": ("Taubin Smooth", [p("RichFloat","lambda",0.5), p("RichFloat","mu",-0.53), p("RichInt","stepSmoothNum",10), p("RichBool","Selected","false")]),
  "taubin30": ("Taubin Smooth", [p("RichFloat","lambda",0.5), p("RichFloat","mu",-0.53), p("RichInt","stepSmoothNum",30), p("RichBool","Selected","false")]),
  "laplacian_cot3": ("Laplacian Smooth", [p("RichInt","stepSmoothNum",3), p("RichBool","Boundary","true"), p("RichBool","cotangentWeight","true"), p("RichBool","Selected","false")]),
- "quadric_1_8": ("Simplification: Quadric Edge Collapse Decimation", [p("RichInt","TargetFaceNum",0), p("RichFloat","TargetPerc",0.125), p("RichFloat","QualityThr",0.3), p("RichBool","PreserveBoundary","false"), p("RichFloat","BoundaryWeight",1), p("RichBool","PreserveNormal","false"), p("RichBool","PreserveTopology","false"), p("RichBool","OptimalPlacement","true"), p("RichBool","PlanarQuadric","false"), p("RichFloat","PlanarWeight",0.001), p("RichBool","QualityWeight","false"), p("RichBool","AutoClean","true"), p("RichBool","Selected","false")]),
+ "quadric_1_2": quadric(0.5, True),
+ "quadric_1_8": quadric(0.125, True),
+ "quadric_1_8_noplace": quadric(0.125, False),
+ "remesh": ("Remeshing: Isotropic Explicit Remeshing", [p("RichInt","Iterations",3), p("RichBool","Adaptive","false"), p("RichBool","SelectedOnly","false"), absp("TargetLen", edge), p("RichFloat","FeatureDeg",30), p("RichBool","CheckSurfDist","false"), absp("MaxSurfDist", 0.01 * diag), p("RichBool","SplitFlag","true"), p("RichBool","CollapseFlag","true"), p("RichBool","SwapFlag","true"), p("RichBool","SmoothFlag","true"), p("RichBool","ReprojectFlag","true")]),
+ "butterfly": ("Subdivision Surfaces: Butterfly Subdivision", [p("RichInt","Iterations",1), absp("Threshold", 0), p("RichBool","Selected","false")]),
  "clustering_1pct": ("Simplification: Clustering Decimation", [absp("Threshold", cell), p("RichBool","Selected","false")]),
  "loop": ("Subdivision Surfaces: Loop", ['  <Param type="RichEnum" value="0" enum_val0="Loop" enum_val1="Enhance regularity" enum_val2="Enhance continuity" enum_cardinality="3" name="LoopWeight"/>', p("RichInt","Iterations",1), absp("Threshold", 0), p("RichBool","Selected","false")]),
  "midpoint": ("Subdivision Surfaces: Midpoint", [p("RichInt","Iterations",1), absp("Threshold", 0), p("RichBool","Selected","false")]),
@@ -62,7 +80,8 @@ PY
   printf '%s' "$f"
 }
 
-attacks=(taubin10 taubin30 laplacian_cot3 quadric_1_8 clustering_1pct loop midpoint)
+attacks=(taubin10 taubin30 laplacian_cot3 quadric_1_2 quadric_1_8 quadric_1_8_noplace clustering_1pct remesh loop
+  midpoint butterfly)
 results="$out/results.jsonl"
 : > "$results"
 for mesh in "${meshes[@]}"; do
@@ -75,7 +94,7 @@ for mesh in "${meshes[@]}"; do
     # shellcheck disable=SC2086
     "$cli" embed "$mesh" "$marked" --key "$key" --json --quiet $embed_opts > "$out/$base.k$k.embed.json"
     for a in "${attacks[@]}"; do
-      script=$(meshlab_script "$a" "$diag")
+      script=$(meshlab_script "$a" "$diag" "$marked")
       copy="$out/$base.k$k.$a.ply"
       status=ok
       timeout 300 xvfb-run -a meshlabserver -i "$marked" -o "$copy" -s "$script" > "$out/$base.k$k.$a.log" 2>&1 || status=attack_failed

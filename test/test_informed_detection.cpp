@@ -367,6 +367,14 @@ TEST_CASE("the surface reading: calibrated on copies of other connectivity, exac
     // the unmarked original's own vertices: nothing to read
     const auto plain = cgal_wm::decide_informed(marked.record, cgal_wm::observe_on_surface(ref, positions_of(m)), "owner");
     CHECK(plain.p_value == 1.);
+    // a collage: two thirds of the points the unmarked original's (exactly on it), a third the
+    // marked copy's; the median |d| is 0, and a cut at 6 x 0 dropped every marked point (p = 1;
+    // kept, p is 2.6e-6 here)
+    std::vector<Point> collage = positions_of(m);
+    for (std::size_t i = 0; i < collage.size(); i += 3) collage[i] = marked.positions[i];
+    const auto part = cgal_wm::decide_informed(marked.record, cgal_wm::observe_on_surface(ref, collage), "owner");
+    INFO("collage z " << part.z << " p " << part.p_value);
+    CHECK(part.p_value < 1e-4);
   }
 
   SECTION("a remeshed marked copy is detected, by the detector too")

@@ -419,7 +419,8 @@ std::vector<std::optional<Surface_foot>> surface_feet(const Informed_reference<K
 /// nearest point f, with the face's unit normal n: `d = n . (p - f)`. The model of d is the
 /// normal component at f of the mark's fine field, `n . sum_i delta_i B_i(f)` (B_i interpolated
 /// in the face), linear in the 3M coarse offsets delta; the tangential part of the mark is not
-/// seen. Points farther than `o.surface_outlier_factor` times the median |d| are left out.
+/// seen. Points farther than `o.surface_outlier_factor` times the median |d| are left out
+/// (none when that median is 0: most of the copy lies exactly on the original).
 /// The ridge least-squares estimate of delta is mapped through the closed loop's response J to
 /// the re-analysed offsets e, and y_k is `a_k e_k / var(e_k)` as in observe_informed(). All of
 /// this depends on the original, the record and the points, never on a key's signs, so
@@ -444,8 +445,10 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
     if (f) distances.push_back(std::abs(f->distance));
   if (M == 0 || distances.empty()) return out;
   std::nth_element(distances.begin(), distances.begin() + std::ptrdiff_t(distances.size() / 2), distances.end());
-  const double cut = o.surface_outlier_factor > 0. ? o.surface_outlier_factor * distances[distances.size() / 2]
-                                                   : std::numeric_limits<double>::infinity();
+  // no cut when most points lie exactly on the original (part of the copy is unmarked)
+  const double median = distances[distances.size() / 2];
+  const double cut = o.surface_outlier_factor > 0. && median > 0. ? o.surface_outlier_factor * median
+                                                                  : std::numeric_limits<double>::infinity();
   // responses, M per fine vertex
   std::vector<double> R(N * M, 0.);
   for (std::size_t i = 0; i < M; ++i)

@@ -76,6 +76,7 @@ inline std::vector<Case> all_cases()
   // Pipelines.
   add({"pipeline", "taubin", "taubin-10", "taubin", {{"steps", 10}}, 10.});
   add({"pipeline", "taubin", "taubin-30", "taubin", {{"steps", 30}}, 30.});
+  add({"pipeline", "cotangent", "cotangent-0.9x3", "cotangent", {{"lambda", 0.9}, {"iterations", 3}}, 3.});
   add({"pipeline", "laplacian 0.5", "smooth-0.5x15", "laplacian", {{"lambda", 0.5}, {"iterations", 15}}, 15.});
   add({"pipeline", "remeshing", "remesh-mean-edge", "remesh", {}, 1.});
   add({"pipeline", "clustering", "cluster-1%", "cluster", {{"cell", 0.01}}, 1.});

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Robustness against an attacker's own tools: marks each MESH with each key through the
-# cgal_wm command, attacks the marked copy with MeshLab's filters (meshlabserver under Xvfb),
-# and detects through the command, as a user would. Not part of the tests: it needs Debian's
-# `meshlab`, `xvfb` and `xauth` packages (installed when missing, as root or with sudo).
+# cgal_wm command, attacks the marked copy with MeshLab's filters (meshlabserver under Xvfb)
+# and OpenMesh's command-line tools, and detects through the command, as a user would. Not
+# part of the tests: it needs Debian's `meshlab`, `xvfb`, `xauth` and `libopenmesh-apps`
+# packages (installed when missing, as root or with sudo).
 #
 #   bash scripts/third_party_attacks.sh [--keys N] [--embed "OPTIONS"] [--out DIR] MESH...
 #
@@ -25,7 +26,7 @@ done
 [[ ${#meshes[@]} -gt 0 ]] || { echo "usage: third_party_attacks.sh [--keys N] [--embed OPTS] [--out DIR] MESH..." >&2; exit 2; }
 
 if [[ "${CGAL_WM_SKIP_PACKAGES:-0}" != 1 ]]; then
-  CGAL_WM_REQUIRED_PACKAGES+=(meshlab xvfb xauth)
+  CGAL_WM_REQUIRED_PACKAGES+=(meshlab xvfb xauth libopenmesh-apps)
   ensure_packages
 fi
 build="$CGAL_WM_BUILD_ROOT/third-party"
@@ -80,8 +81,23 @@ PY
   printf '%s' "$f"
 }
 
+# run_attack NAME DIAG MARKED COPY LOG: attack NAME (om_* are OpenMesh's tools, the others
+# MeshLab filters) of the marked OFF file into COPY.
+run_attack() {
+  local name="$1" diag="$2" marked="$3" copy="$4" log="$5" t="timeout 300"
+  case "$name" in
+    om_smooth_c0_10) $t OpenMesh-Smoothing -c 0 10 "$marked" "$copy" ;; # Laplacian, 10 iterations
+    om_smooth_c1_10) $t OpenMesh-Smoothing -c 1 10 "$marked" "$copy" ;; # bi-Laplacian (C1)
+    om_loop) $t OpenMesh-commandlineSubdivider -l 1 "$marked" "$copy" ;;
+    om_sqrt3) $t OpenMesh-commandlineSubdivider -s 1 "$marked" "$copy" ;;
+    om_butterfly) $t OpenMesh-commandlineSubdivider -B 1 "$marked" "$copy" ;;
+    om_quadric_1_8) $t OpenMesh-commandlineDecimater -M Q -n 0.125 -i "$marked" -o "$copy" ;; # halfedge collapses
+    *) $t xvfb-run -a meshlabserver -i "$marked" -o "$copy" -s "$(meshlab_script "$name" "$diag" "$marked")" ;;
+  esac > "$log" 2>&1
+}
+
 attacks=(taubin10 taubin30 laplacian_cot3 quadric_1_2 quadric_1_8 quadric_1_8_noplace clustering_1pct remesh loop
-  midpoint butterfly)
+  midpoint butterfly om_smooth_c0_10 om_smooth_c1_10 om_loop om_sqrt3 om_butterfly om_quadric_1_8)
 results="$out/results.jsonl"
 : > "$results"
 for mesh in "${meshes[@]}"; do
@@ -94,10 +110,10 @@ for mesh in "${meshes[@]}"; do
     # shellcheck disable=SC2086
     "$cli" embed "$mesh" "$marked" --key "$key" --json --quiet $embed_opts > "$out/$base.k$k.embed.json"
     for a in "${attacks[@]}"; do
-      script=$(meshlab_script "$a" "$diag" "$marked")
       copy="$out/$base.k$k.$a.ply"
       status=ok
-      timeout 300 xvfb-run -a meshlabserver -i "$marked" -o "$copy" -s "$script" > "$out/$base.k$k.$a.log" 2>&1 || status=attack_failed
+      run_attack "$a" "$diag" "$marked" "$copy" "$out/$base.k$k.$a.log" || status=attack_failed
+      [[ -s "$copy" ]] || status=attack_failed
       det="$out/$base.k$k.$a.detect.json"
       rc=0
       if [[ $status == ok ]]; then
@@ -123,7 +139,7 @@ import json, sys, collections
 rows = [json.loads(l) for l in open(sys.argv[1])]
 by = collections.defaultdict(list)
 for r in rows: by[r["attack"]].append(r)
-print("\n| MeshLab attack | detected (p ≤ 1e-6) | mean correlation | worst p |\n|---|---|---|---|")
+print("\n| attack (om_: OpenMesh, else MeshLab) | detected (p ≤ 1e-6) | mean correlation | worst p |\n|---|---|---|---|")
 for a, rs in by.items():
     ok = [r for r in rs if r["status"] == "ok"]
     det = sum(1 for r in ok if r["detected"])

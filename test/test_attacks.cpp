@@ -7,11 +7,13 @@
 #include <cgal_wm/attacks/registry.h>
 
 #include <CGAL/Polygon_mesh_processing/bbox.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <set>
 
 namespace {
@@ -147,6 +149,65 @@ TEMPLATE_TEST_CASE("smoothing attacks: Laplacian shrinks, Taubin much less, fact
     CHECK(max_coordinate_change(points_of(filtered), points_of(relaxed)) < 1e-12 * d0);
     CHECK(max_coordinate_change(points_of(m0), points_of(filtered)) > 1e-4 * d0);
   }
+}
+
+TEMPLATE_TEST_CASE("cotangent smoothing keeps a flat mesh's interior in place (linear precision), uniform does not",
+                   "[attacks]", Mesh, Polyhedron)
+{
+  // a jittered 9 x 9 grid in the plane z = 1, triangulated
+  const int n = 9;
+  std::mt19937_64 gen(5);
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2); // no triangle folds
+  std::vector<Point> points;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const bool inner = i > 0 && j > 0 && i < n - 1 && j < n - 1;
+      points.emplace_back(i + (inner ? jitter(gen) : 0.), j + (inner ? jitter(gen) : 0.), 1.);
+    }
+  std::vector<std::vector<std::size_t>> triangles;
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::size_t a = std::size_t(j * n + i), b = a + 1, c = a + std::size_t(n), d = c + 1;
+      triangles.push_back({a, b, d});
+      triangles.push_back({a, d, c});
+    }
+  TestType flat;
+  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(points, triangles, flat);
+  TestType cot = flat, uni = flat;
+  cgal_wm::cotangent_smooth(cot, 0.9, 3);
+  cgal_wm::laplacian_smooth(uni, 0.9, 3);
+  const auto p0 = points_of(flat), pc = points_of(cot), pu = points_of(uni);
+  double inner_cot = 0., inner_uniform = 0., off_plane = 0., off_side = 0.;
+  for (std::size_t k = 0; k < p0.size(); ++k) {
+    off_plane = std::max(off_plane, std::abs(pc[k].z() - 1.));
+    const double x = p0[k].x(), y = p0[k].y();
+    const bool on_side = x == 0. || y == 0. || x == n - 1. || y == n - 1.;
+    if (!on_side) {
+      inner_cot = std::max(inner_cot, std::sqrt(CGAL::squared_distance(p0[k], pc[k])));
+      inner_uniform = std::max(inner_uniform, std::sqrt(CGAL::squared_distance(p0[k], pu[k])));
+    } else { // on a side, 3 or more vertices from a corner (what the corners' rounding does not reach)
+      const bool vertical = x == 0. || x == n - 1.;
+      const double along = vertical ? y : x;
+      if (std::min(along, n - 1. - along) >= 3.)
+        off_side = std::max(off_side, vertical ? std::abs(pc[k].x() - x) : std::abs(pc[k].y() - y));
+    }
+  }
+  INFO("inner vertices moved by at most " << inner_cot << " (cotangent), " << inner_uniform << " (uniform)");
+  CHECK(off_plane < 1e-12);
+  CHECK(off_side < 1e-12); // border vertices slide along the straight sides
+  CHECK(inner_uniform > 0.05);
+  // what the border's motion reaches in 3 steps moves, vertices 3 rings in and more stay
+  // (linear precision: the weights reproduce every linear function)
+  std::size_t still = 0, deep = 0;
+  for (std::size_t k = 0; k < p0.size(); ++k) {
+    const long i = std::lround(p0[k].x()), j = std::lround(p0[k].y());
+    if (std::min({i, j, n - 1 - i, n - 1 - j}) < 3) continue;
+    ++deep;
+    still += std::sqrt(CGAL::squared_distance(p0[k], pc[k])) < 1e-12;
+  }
+  CHECK(deep > 0);
+  CHECK(still == deep);
+  CHECK_THROWS_AS(cgal_wm::cotangent_smooth(cot, 1.5, 1), cgal_wm::Error);
 }
 
 TEST_CASE("multiresolution filtering on the attacker's pyramid: factor 1 resynthesises the copy", "[attacks]")

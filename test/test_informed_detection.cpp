@@ -28,9 +28,12 @@ std::vector<Point> positions_of(const Mesh& m)
 std::vector<Point> filtered(const cgal_wm::Mesh_pyramid<K>& pyr, const std::vector<Point>& p,
                             const cgal_wm::Linear_filter& f)
 {
-  std::vector<double> x;
+  std::vector<double> x, o;
   for (const auto& q : p) x.insert(x.end(), {q.x(), q.y(), q.z()});
-  cgal_wm::internal::apply_linear_filter(cgal_wm::internal::vertex_adjacency(p.size(), pyr.fine_faces()), f, x, 3);
+  for (const auto& q : pyr.original_positions()) o.insert(o.end(), {q.x(), q.y(), q.z()});
+  auto adj = cgal_wm::internal::vertex_adjacency(p.size(), pyr.fine_faces());
+  cgal_wm::internal::set_weighted_rows(adj, pyr.fine_faces(), o); // of the original's geometry
+  cgal_wm::internal::apply_linear_filter(adj, f, x, 3);
   std::vector<Point> out;
   for (std::size_t i = 0; i < p.size(); ++i) out.emplace_back(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
   return out;
@@ -166,14 +169,39 @@ TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of th
   const Mesh m = test::load("head");
   const cgal_wm::Watermark_embedder<K> e(m);
   const auto marked = e.embed("owner");
-  const auto adj = cgal_wm::internal::vertex_adjacency(num_vertices(m), e.pyramid().fine_faces());
+  auto adj = cgal_wm::internal::vertex_adjacency(num_vertices(m), e.pyramid().fine_faces());
+  std::vector<double> xyz;
+  for (const auto& q : positions_of(m)) xyz.insert(xyz.end(), {q.x(), q.y(), q.z()});
+  cgal_wm::internal::set_weighted_rows(adj, e.pyramid().fine_faces(), xyz);
+  // head has a border: its rows move along the outline; every row is normalised
+  std::size_t border = 0;
+  for (std::size_t i = 0; i < adj.size(); ++i) {
+    double sum = 0., uniform = 0.;
+    for (std::size_t k = adj.begin[i]; k < adj.begin[i + 1]; ++k) {
+      sum += adj.cotangent.weight[k];
+      uniform += adj.outline.weight[k];
+    }
+    CHECK(sum == Approx(1.).epsilon(1e-12));
+    CHECK(uniform == Approx(1.).epsilon(1e-12));
+    const bool inside = adj.outline.scale[i] == 1.;
+    CHECK(adj.fixed.scale[i] == (inside ? 1. : 0.));
+    CHECK(adj.cotangent.scale[i] == (inside ? 1. : 0.5));
+    if (!inside) CHECK(adj.outline.scale[i] == 2. / 3.);
+    border += !inside;
+  }
+  CHECK(border > 0);
   std::mt19937_64 gen(1);
   std::normal_distribution<double> normal;
   std::vector<double> x(adj.size()), y(adj.size());
   for (auto& v : x) v = normal(gen);
   for (auto& v : y) v = normal(gen);
   for (const cgal_wm::Linear_filter f : {cgal_wm::Linear_filter{cgal_wm::Linear_filter::laplacian, 0.3, 0., 7},
-                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::taubin, 0.5, -0.53, 5}}) {
+                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::taubin, 0.5, -0.53, 5},
+                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::cotangent, 0.9, 0., 3},
+                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::taubin, 0.5, -0.53, 5,
+                                                                cgal_wm::Linear_filter::outline},
+                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::laplacian, 0.5, 0., 4,
+                                                                cgal_wm::Linear_filter::fixed}}) {
     auto hx = x, hty = y;
     cgal_wm::internal::apply_linear_filter(adj, f, hx, 1);
     cgal_wm::internal::apply_linear_filter(adj, f, hty, 1, true);
@@ -186,10 +214,20 @@ TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of th
   cgal_wm::laplacian_smooth(smooth, 0.5, 15);
   const auto family = filtered(e.pyramid(), marked.positions, {cgal_wm::Linear_filter::laplacian, 0.5, 0., 15});
   CHECK(test::max_distance(family, positions_of(smooth)) < 1e-12 * test::diagonal(m));
+  // one step of the family's cotangent filter is one step of cotangent_smooth() (the attack
+  // recomputes its weights before every further step; the filter keeps the original's)
+  Mesh cot = m;
+  cgal_wm::cotangent_smooth(cot, 0.9, 1);
+  CHECK(test::max_distance(filtered(e.pyramid(), positions_of(m), {cgal_wm::Linear_filter::cotangent, 0.9, 0., 1}),
+                           positions_of(cot)) < 1e-12 * test::diagonal(m));
   // the detector finds the attacker's filter when it is in the family
   const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
   auto obs = cgal_wm::observe_informed(ref, positions_of(smooth));
   CHECK(obs.filter.description() == "laplacian 0.5 x 15");
+  Mesh cot3 = with_positions(m, marked.positions);
+  cgal_wm::cotangent_smooth(cot3, 0.9, 3);
+  obs = cgal_wm::observe_informed(ref, positions_of(cot3));
+  CHECK(obs.filter.description() == "cotangent 0.9 x 3");
   const auto taubin = filtered(e.pyramid(), positions_of(m), {cgal_wm::Linear_filter::taubin, 0.5, -0.53, 30});
   obs = cgal_wm::observe_informed(ref, taubin);
   CHECK(obs.filter.description() == "taubin 0.5/-0.53 x 30");
@@ -254,6 +292,11 @@ TEST_CASE("informed detection is calibrated on unmarked attacked copies (1,000 k
   copies.emplace_back("15 relaxation sweeps", positions_of(relaxed));
   copies.emplace_back("taubin 10 + noise", filtered(e.pyramid(), positions_of(noisy), {cgal_wm::Linear_filter::taubin, 0.5, -0.53, 10}));
   copies.emplace_back("7-bit quantization", quantized(o, 7));
+  Mesh cot = m;
+  cgal_wm::cotangent_smooth(cot, 0.9, 3);
+  copies.emplace_back("cotangent 0.9 x 3", positions_of(cot));
+  copies.emplace_back("laplacian 0.5 x 10, border fixed",
+                      filtered(e.pyramid(), o, {cgal_wm::Linear_filter::laplacian, 0.5, 0., 10, cgal_wm::Linear_filter::fixed}));
   Mesh marked_noisy = with_positions(m, marked.positions); // the null of a wrong key on a marked copy
   cgal_wm::add_uniform_noise(marked_noisy, 0.002, 12);
   copies.emplace_back("marked, noise 0.2%, other keys", positions_of(marked_noisy));
@@ -267,7 +310,8 @@ TEST_CASE("informed detection is calibrated on unmarked attacked copies (1,000 k
   }
 }
 
-TEST_CASE("informed detection finds marks the sign test loses (noise, Laplacian, Taubin, quantization)",
+TEST_CASE("informed detection finds marks the sign test loses (noise, Laplacian, Taubin, quantization, "
+          "cotangent smoothing)",
           "[informed][power]")
 {
   for (const std::string name : {"fandisk", "camel"}) {
@@ -276,14 +320,16 @@ TEST_CASE("informed detection finds marks the sign test loses (noise, Laplacian,
     const auto marked = e.embed_message("owner", "ACME");
     const cgal_wm::Watermark_detector<K> sign(m, marked.record);
     const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
-    Mesh noisy = with_positions(m, marked.positions), lap = noisy;
+    Mesh noisy = with_positions(m, marked.positions), lap = noisy, cot = noisy;
     cgal_wm::add_uniform_noise(noisy, 0.0045, 21);
     cgal_wm::laplacian_smooth(lap, 0.5, 15);
+    cgal_wm::cotangent_smooth(cot, 0.9, 3);
     const std::vector<std::pair<std::string, std::vector<Point>>> attacked{
         {"noise 0.45%", positions_of(noisy)},
         {"laplacian 0.5 x 15", positions_of(lap)},
         {"taubin 30", filtered(e.pyramid(), marked.positions, {cgal_wm::Linear_filter::taubin, 0.5, -0.53, 30})},
-        {"7-bit quantization", quantized(marked.positions, 7)}};
+        {"7-bit quantization", quantized(marked.positions, 7)},
+        {"cotangent 0.9 x 3", positions_of(cot)}};
     for (const auto& [attack, p] : attacked) {
       const auto s = sign.detect(p, "owner");
       const auto r = cgal_wm::detect_informed(ref, p, "owner");
@@ -292,6 +338,52 @@ TEST_CASE("informed detection finds marks the sign test loses (noise, Laplacian,
                 << (r.message_valid ? r.message : "unreadable"));
       CHECK(r.p_value <= 1e-6);
       CHECK((r.message_valid ? r.message == "ACME" : r.message.empty()));
+    }
+  }
+}
+
+TEST_CASE("smoothing with other border rules, at a surface RMS of about 1e-4: cotangent smoothing, Taubin "
+          "with VCG's border, a Laplacian with the border fixed",
+          "[informed][power]")
+{
+  using F = cgal_wm::Linear_filter;
+  for (const std::string name : {"head", "camel"}) { // head has a border, camel none
+    const Mesh m = test::load(name);
+    cgal_wm::Embedding_options opt;
+    opt.bits = 64;
+    opt.target_rms = 1.3e-4;
+    const cgal_wm::Watermark_embedder<K> e(m, opt);
+    const auto marked = e.embed("owner");
+    const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
+    Mesh cot = with_positions(m, marked.positions);
+    cgal_wm::cotangent_smooth(cot, 0.9, 3);
+    // the copy and the filter expected (on a mesh without a border, the rules coincide)
+    const bool border = name == "head";
+    const std::vector<std::pair<std::vector<Point>, F>> copies{
+        {positions_of(cot), F{F::cotangent, 0.9, 0., 3}},
+        {filtered(e.pyramid(), marked.positions, F{F::taubin, 0.5, -0.53, 30, F::outline}),
+         F{F::taubin, 0.5, -0.53, 30, F::outline}},
+        {filtered(e.pyramid(), marked.positions, F{F::laplacian, 0.5, 0., 10, F::fixed}),
+         F{F::laplacian, 0.5, 0., 10, F::fixed}}};
+    for (const auto& [p, expected] : copies) {
+      const auto r = cgal_wm::detect_informed(ref, p, "owner");
+      cgal_wm::Informed_detection_options without; // the family without these filters
+      without.cotangent_lambdas.clear();
+      without.taubin_outline = false;
+      without.fixed_border_lambdas.clear();
+      const auto before = cgal_wm::detect_informed(ref, p, "owner", nullptr, without);
+      INFO(name << ": z " << r.z << " p " << r.p_value << " (" << r.filter.description() << "); without them z "
+                << before.z << " p " << before.p_value << " (" << before.filter.description() << ")");
+      if (border) {
+        CHECK(r.filter.description() == expected.description());
+      } else { // rounding decides between rules that coincide
+        CHECK(r.filter.family == expected.family);
+        CHECK(r.filter.lambda == expected.lambda);
+        CHECK(r.filter.steps == expected.steps);
+      }
+      CHECK(r.p_value <= 1e-6);
+      CHECK(r.p_value <= before.p_value);
+      CHECK_FALSE(cgal_wm::detect_informed(ref, p, "someone else").detected);
     }
   }
 }

@@ -12,9 +12,9 @@
 /// coarse offsets the embedding's linear model gives for a unit goal (the closed loop's
 /// regularised Gauss-Newton map; a single unit offset for an open-loop record). For a suspect
 /// S in the original's connectivity the detector picks a linear filter H from a small family
-/// (identity, uniform Laplacian, Taubin) and a similarity G that bring G(H(O)) closest to S (G
-/// undoes what registration did to a shrunk copy). Writing the mark of one coordinate as
-/// `sum_i delta_i B_i` (B_i the response to a unit coarse offset of marked vertex i), it
+/// (identity, uniform and cotangent Laplacian, Taubin) and a similarity G that bring G(H(O))
+/// closest to S (G undoes what registration did to a shrunk copy). Writing the mark of one
+/// coordinate as `sum_i delta_i B_i` (B_i the response to a unit coarse offset of marked vertex i), it
 /// estimates the offsets from `G^-1(S) - H(O)` by ridge least squares against the filtered
 /// fields `H(B_i)` over present vertices, maps them through the closed loop's response J to
 /// estimates `e_k` of the re-analysed offsets the embedding drove to `a_k w_k` (what the sign
@@ -69,10 +69,22 @@ struct Informed_detection_options {
   /// Uniform Laplacian factors tried. Default `default_laplacian_lambdas`, {0.03, 0.1, 0.3, 0.5}.
   std::vector<double> laplacian_lambdas =
       std::vector<double>(std::begin(default_laplacian_lambdas), std::end(default_laplacian_lambdas));
+  /// Uniform Laplacian factors tried with the border fixed (`Linear_filter::fixed`; OpenMesh's
+  /// Jacobi smoother moves by half the umbrella and locks the border). Default {0.5}.
+  std::vector<double> fixed_border_lambdas = {0.5};
   /// Also try Taubin smoothing with factors `taubin_lambda`, `taubin_mu`. Default true.
   bool taubin = true;
   double taubin_lambda = 0.5; ///< default 0.5
   double taubin_mu = -0.53;   ///< default -0.53
+  /// Also try that Taubin filter with the border moved along the outline
+  /// (`Linear_filter::outline`, the rule of VCG's and MeshLab's Taubin smoothing). Default true.
+  bool taubin_outline = true;
+  /// The default of `cotangent_lambdas`.
+  static constexpr double default_cotangent_lambdas[] = {0.5, 0.9};
+  /// Cotangent-weighted Laplacian factors tried (MeshLab's and VCG's cotangent smoothing, a
+  /// mean-curvature flow, is close to 0.9). Default `default_cotangent_lambdas`, {0.5, 0.9}.
+  std::vector<double> cotangent_lambdas =
+      std::vector<double>(std::begin(default_cotangent_lambdas), std::end(default_cotangent_lambdas));
   /// Steps tried per family: 1 to `max_steps`. Default 60; 0 keeps the identity only.
   unsigned max_steps = 60;
   /// Fit each filter together with a similarity G (G(H(O)) closest to S), and read the mark
@@ -123,7 +135,8 @@ inline std::vector<int> informed_reference_bits(const Watermark_record& record, 
 
 /// \ingroup cgal_wm_informed
 /// What the informed detector precomputes once per original and record: the sparse fine-mesh
-/// responses `B_j` of the marked vertices and the original's 1-rings and faces. Building costs
+/// responses `B_j` of the marked vertices and the original's 1-rings (with their cotangent
+/// weights) and faces. Building costs
 /// one zero-detail synthesis of all marked vertices at once (the embedder's response columns);
 /// memory is the responses' support (a few rings around each marked vertex) plus the rings
 /// and faces.
@@ -155,6 +168,7 @@ public:
     original_.reserve(3 * N);
     for (const auto& p : pyramid.original_positions())
       for (int c = 0; c < 3; ++c) original_.push_back(CGAL::to_double(p[c]));
+    internal::set_weighted_rows(adjacency_, faces_, original_);
     compute_responses(pyramid);
   }
 
@@ -226,7 +240,12 @@ inline std::vector<Linear_filter> filter_family(const Informed_detection_options
 {
   std::vector<Linear_filter> families;
   for (double l : o.laplacian_lambdas) families.push_back({Linear_filter::laplacian, l, 0., 1});
+  for (double l : o.fixed_border_lambdas)
+    families.push_back({Linear_filter::laplacian, l, 0., 1, Linear_filter::fixed});
   if (o.taubin) families.push_back({Linear_filter::taubin, o.taubin_lambda, o.taubin_mu, 1});
+  if (o.taubin && o.taubin_outline)
+    families.push_back({Linear_filter::taubin, o.taubin_lambda, o.taubin_mu, 1, Linear_filter::outline});
+  for (double l : o.cotangent_lambdas) families.push_back({Linear_filter::cotangent, l, 0., 1});
   return families;
 }
 
@@ -270,8 +289,8 @@ struct Informed_observation {
 /// left out of the filter fit and of every y_k, and the bits of a missing marked vertex are
 /// erased (y_k = 0), as in the sign test.
 ///
-/// Cost: the filter search, (families x `max_steps`) uniform Laplacian steps on 3 channels
-/// (5 x 60 sweeps over the 1-rings by default) and as many O(N) similarity fits; the chosen filter applied to the M marked
+/// Cost: the filter search, (families x `max_steps`) Laplacian steps on 3 channels
+/// (9 x 60 sweeps over the 1-rings by default) and as many O(N) similarity fits; the chosen filter applied to the M marked
 /// vertices' responses (M channels) and its transpose to the residual (3); an M x M Gram
 /// matrix (M^2 N) and its factorisation; nothing is synthesised.
 /// \throws Mismatch_error if `suspect` (or `missing`) does not have one entry per vertex.

@@ -232,6 +232,13 @@ void register_pipeline_attacks(std::vector<Attack<TM>>& r)
                false, [](TM& m, const A& a, std::uint64_t, O&) {
                  taubin_smooth(m, unsigned(a.at("steps")), a.at("lambda"), a.at("mu"));
                }});
+  r.push_back({"cotangent",
+               "cotangent-weighted Laplacian smoothing, weights recomputed every step (MeshLab's cotangent "
+               "smoothing: about lambda 0.9, 3 steps)",
+               {real_parameter("lambda", "step", 0.9, 0., 1.), integer_parameter("iterations", "steps", 3, 1, 10000)},
+               false, [](TM& m, const A& a, std::uint64_t, O&) {
+                 cotangent_smooth(m, a.at("lambda"), unsigned(a.at("iterations")));
+               }});
   r.push_back({"remesh", "isotropic remeshing (CGAL) to a multiple of the mean edge length",
                {real_parameter("edge-length", "target / mean edge length", 1., 0.1, 10.),
                 integer_parameter("iterations", "remeshing iterations", 3, 1, 20)},

@@ -3,12 +3,13 @@
 #define CGAL_WM_ATTACKS_SMOOTHING_H
 
 /// \file attacks/smoothing.h
-/// Low-pass and high-pass attacks: uniform Laplacian and Taubin smoothing, the paper's
+/// Low-pass and high-pass attacks: uniform and cotangent Laplacian and Taubin smoothing, the paper's
 /// single-resolution filtering and enhancement (Guskov relaxation sweeps) and its
 /// multiresolution filtering and enhancement on a pyramid the attacker builds from the copy.
 /// None of them changes the connectivity; all are deterministic (no seed).
 
 #include <cgal_wm/internal/attack_utils.h>
+#include <cgal_wm/internal/linear_filters.h>
 #include <cgal_wm/pyramid.h>
 #include <cgal_wm/relaxation.h>
 
@@ -62,6 +63,45 @@ void taubin_smooth(TriangleMesh& tm, unsigned steps, double lambda = 0.5, double
   internal::require_parameter(lambda > 0. && lambda <= 1. && mu >= -1. && mu < -lambda,
                               "taubin_smooth() takes 0 < lambda <= 1 and -1 <= mu < -lambda");
   internal::umbrella_steps(tm, internal::attack_point_map(tm, np), {lambda, mu}, steps);
+}
+
+/// \ingroup cgal_wm_attacks
+/// Cotangent-weighted Laplacian smoothing, as modelling tools do it (MeshLab's "Laplacian
+/// Smooth" with cotangent weighting is close to `lambda = 0.9`, 3 steps): `iterations`
+/// simultaneous steps `p_i <- p_i + lambda * (sum_j w_ij p_j / sum_j w_ij - p_i)`, with
+/// `w_ij = cot(alpha_ij) + cot(beta_ij)` of the angles opposite edge ij, recomputed from the
+/// current geometry before every step. Such a step moves vertices mostly along the normal (a
+/// mean-curvature flow), where the uniform step also slides them. A border vertex moves along
+/// the outline, by `lambda / 2` towards the mean of its border neighbours (VCG's Laplacian
+/// smoothing moves the border half as far as the inside); a vertex whose weights do not sum
+/// to a positive value uses uniform weights.
+/// \tparam TriangleMesh a model of `FaceListGraph`
+/// \param tm the triangle mesh, changed in place
+/// \param lambda the step
+/// \param iterations the number of steps
+/// \param np optional named parameters among those below
+/// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `tm`}
+///   \cgalParamDefault{the internal point map of `tm`} \cgalParamNEnd \cgalNamedParamsEnd
+/// \pre `tm` is a triangle mesh and `0 <= lambda <= 1`
+/// \throws Error otherwise.
+template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
+void cotangent_smooth(TriangleMesh& tm, double lambda, unsigned iterations,
+                      const NamedParameters& np = CGAL::parameters::default_values())
+{
+  internal::require_parameter(lambda >= 0. && lambda <= 1., "cotangent_smooth() takes lambda in [0, 1]");
+  const auto vpm = internal::attack_point_map(tm, np);
+  const std::vector<internal::Face_indices> faces = internal::read_faces(tm, internal::make_vertex_indices(tm));
+  const std::vector<internal::Vec3> p0 = internal::vertex_coordinates(tm, vpm);
+  internal::Vertex_adjacency adj = internal::vertex_adjacency(p0.size(), faces);
+  std::vector<double> x, tmp;
+  for (const auto& q : p0) x.insert(x.end(), q.begin(), q.end());
+  for (unsigned it = 0; it < iterations; ++it) {
+    adj.cotangent = internal::weighted_rows(adj, faces, &x, internal::cotangent_border_scale);
+    internal::weighted_step(adj, adj.cotangent, lambda, x, 3, false, tmp);
+  }
+  std::vector<internal::Vec3> p(p0.size());
+  for (std::size_t i = 0; i < p.size(); ++i) p[i] = {{x[3 * i], x[3 * i + 1], x[3 * i + 2]}};
+  internal::put_coordinates(tm, vpm, p);
 }
 
 /// \ingroup cgal_wm_attacks

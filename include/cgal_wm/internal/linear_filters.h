@@ -10,9 +10,11 @@
 // longer H(O): registration has scaled, turned and moved it to make up for the shrinkage.
 
 #include <cgal_wm/internal/indexed_mesh.h>
+#include <cgal_wm/exceptions.h>
 #include <cgal_wm/similarity.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 #include <string>
@@ -26,14 +28,25 @@ namespace cgal_wm {
 /// A member of the detector's filter family, on the original's connectivity.
 struct Linear_filter {
   /// `identity`; `laplacian`: `steps` uniform Laplacian steps of factor `lambda` (the step of
-  /// `laplacian_smooth()`); `taubin`: `steps` pairs of such steps with factors `lambda`, `mu`.
-  enum Family { identity, laplacian, taubin };
+  /// `laplacian_smooth()`); `taubin`: `steps` pairs of such steps with factors `lambda`, `mu`;
+  /// `cotangent`: `steps` cotangent-weighted Laplacian steps of factor `lambda`, with the
+  /// weights of the original's geometry (the step of `cotangent_smooth()`).
+  enum Family { identity, laplacian, taubin, cotangent };
   Family family = identity;
   double lambda = 0.;   ///< first (or only) step factor
   double mu = 0.;       ///< Taubin's second, negative, factor
   unsigned steps = 0;   ///< number of steps (Taubin: of pairs)
+  /// How a border vertex of a Laplacian or Taubin filter moves: `ring`, towards its whole
+  /// 1-ring like an inner vertex (the rule of `laplacian_smooth()` and `taubin_smooth()`);
+  /// `outline`, by 2/3 of the step towards the mean of its border neighbours, its
+  /// neighbourhood being itself and them (VCG's and MeshLab's Taubin rule); `fixed`, not at
+  /// all (OpenMesh's smoother). Cotangent filters move it by half the step towards that mean
+  /// (as VCG's Laplacian smoothing, whose border moves half as far as its inside).
+  enum Border { ring, outline, fixed };
+  Border border = ring; ///< default `ring`
 
-  /// e.g. "identity", "laplacian 0.5 x 15", "taubin 0.5/-0.53 x 30".
+  /// e.g. "identity", "laplacian 0.5 x 15", "taubin 0.5/-0.53 x 30", "cotangent 0.9 x 3",
+  /// "taubin 0.5/-0.53 x 30, border along the outline", "laplacian 0.5 x 10, border fixed".
   std::string description() const
   {
     if (family == identity || steps == 0) return "identity";
@@ -43,20 +56,50 @@ struct Linear_filter {
       if (!s.empty() && s.back() == '.') s.pop_back();
       return s;
     };
-    return family == laplacian ? "laplacian " + num(lambda) + " x " + std::to_string(steps)
-                               : "taubin " + num(lambda) + "/" + num(mu) + " x " + std::to_string(steps);
+    const std::string along = family == cotangent || border == ring ? ""
+                              : border == outline                    ? ", border along the outline"
+                                                                     : ", border fixed";
+    if (family == taubin) return "taubin " + num(lambda) + "/" + num(mu) + " x " + std::to_string(steps) + along;
+    return (family == laplacian ? "laplacian " : "cotangent ") + num(lambda) + " x " + std::to_string(steps) + along;
   }
 };
 
 namespace internal {
 
+// A Laplacian with border rows along the outline, as normalised rows over a Vertex_adjacency
+// (below). A step of factor lambda is x_i <- x_i + lambda s_i (sum_e weight[e] x_nbr[e] - x_i)
+// over the entries e of row i. Inside, s_i = 1 and the weights are uniform or cotangent ones,
+// w_ij / W_i with w_ij = cot(alpha_ij) + cot(beta_ij) (the angles opposite edge ij) and W_i
+// their sum. A border vertex moves along the outline, its row the mean of its border
+// neighbours and s_i a given border scale: 2/3 for VCG's Taubin step (the neighbourhood is the
+// vertex and its two border neighbours), 1/2 for VCG's Laplacian step (the border moves half
+// way, the inside W_i / (1 + W_i), about 0.9), 0 for a fixed border. A vertex whose cotangent
+// weights do not sum to a positive value (obtuse fans) falls back to uniform weights; an
+// isolated one stays.
+struct Weighted_rows {
+  std::vector<double> weight;        // per entry of Vertex_adjacency::nbr
+  std::vector<double> scale;         // s_i per vertex
+  std::vector<std::size_t> reverse;  // for the entry (i -> j), the entry (j -> i)
+  bool empty() const { return scale.empty(); }
+};
+
 // The 1-rings of a triangle mesh given by index triples, as compressed rows: the neighbours
-// of vertex i are nbr[begin[i] .. begin[i + 1]), each once.
+// of vertex i are nbr[begin[i] .. begin[i + 1]), each once, in increasing order; `cotangent`
+// `outline` and `fixed` are empty until weighted_rows() fills them.
 struct Vertex_adjacency {
   std::vector<std::size_t> begin;
   std::vector<Index> nbr;
+  Weighted_rows cotangent; // cotangent weights inside, the border along the outline
+  Weighted_rows outline;   // uniform weights inside, the border along the outline
+  Weighted_rows fixed;     // uniform weights inside, the border fixed
   std::size_t size() const { return begin.empty() ? 0 : begin.size() - 1; }
   std::size_t degree(std::size_t i) const { return begin[i + 1] - begin[i]; }
+  // The entry of j in row i (j must be a neighbour of i).
+  std::size_t entry(std::size_t i, std::size_t j) const
+  {
+    return std::size_t(std::lower_bound(nbr.begin() + std::ptrdiff_t(begin[i]), nbr.begin() + std::ptrdiff_t(begin[i + 1]),
+                                        Index(j)) - nbr.begin());
+  }
 };
 
 inline Vertex_adjacency vertex_adjacency(std::size_t n, const std::vector<Face_indices>& faces)
@@ -77,6 +120,102 @@ inline Vertex_adjacency vertex_adjacency(std::size_t n, const std::vector<Face_i
   adj.nbr.reserve(adj.begin[n]);
   for (const auto& r : ring) adj.nbr.insert(adj.nbr.end(), r.begin(), r.end());
   return adj;
+}
+
+// The rows of `adj`, the 1-rings of the mesh `faces`: with cotangent weights of the positions
+// `xyz` (x y z per vertex), or uniform ones when `xyz` is null, and the border along the
+// outline with `border_scale` (0: fixed). A face with an angle of (numerically) zero or pi
+// adds no cotangent weight.
+inline Weighted_rows weighted_rows(const Vertex_adjacency& adj, const std::vector<Face_indices>& faces,
+                                   const std::vector<double>* xyz, double border_scale)
+{
+  const std::size_t n = adj.size();
+  std::vector<double> w(adj.nbr.size(), 0.);
+  std::vector<unsigned> incident(adj.nbr.size(), 0); // faces on the edge of each entry
+  for (const auto& f : faces)
+    for (int a = 0; a < 3; ++a) {
+      const std::size_t i = f[a], j = f[(a + 1) % 3], k = f[(a + 2) % 3]; // the angle at k faces edge ij
+      const std::size_t eij = adj.entry(i, j), eji = adj.entry(j, i);
+      ++incident[eij];
+      ++incident[eji];
+      if (!xyz) continue;
+      double u[3], v[3];
+      for (int c = 0; c < 3; ++c) {
+        u[c] = (*xyz)[3 * i + c] - (*xyz)[3 * k + c];
+        v[c] = (*xyz)[3 * j + c] - (*xyz)[3 * k + c];
+      }
+      const double dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+      const double cx = u[1] * v[2] - u[2] * v[1], cy = u[2] * v[0] - u[0] * v[2], cz = u[0] * v[1] - u[1] * v[0];
+      const double sine = std::sqrt(cx * cx + cy * cy + cz * cz);
+      const double uv = std::sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+      if (!(sine > 1e-12 * uv)) continue;
+      w[eij] += dot / sine;
+      w[eji] += dot / sine;
+    }
+  Weighted_rows r;
+  r.weight.assign(adj.nbr.size(), 0.);
+  r.scale.assign(n, 0.);
+  r.reverse.resize(adj.nbr.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t b = adj.begin[i], e = adj.begin[i + 1];
+    for (std::size_t x = b; x < e; ++x) r.reverse[x] = adj.entry(adj.nbr[x], i);
+    if (b == e) continue;
+    std::size_t border = 0;
+    double sum = 0., magnitude = 0.;
+    for (std::size_t x = b; x < e; ++x) {
+      border += incident[x] == 1;
+      sum += w[x];
+      magnitude += std::abs(w[x]);
+    }
+    if (border > 0) {
+      for (std::size_t x = b; x < e; ++x) r.weight[x] = incident[x] == 1 ? 1. / double(border) : 0.;
+      r.scale[i] = border_scale;
+    } else if (xyz && sum > 1e-6 * magnitude && std::isfinite(sum)) {
+      for (std::size_t x = b; x < e; ++x) r.weight[x] = w[x] / sum;
+      r.scale[i] = 1.;
+    } else {
+      for (std::size_t x = b; x < e; ++x) r.weight[x] = 1. / double(e - b);
+      r.scale[i] = 1.;
+    }
+  }
+  return r;
+}
+
+// The border scales of the rows (Linear_filter::Border): cotangent filters, outline Taubin.
+constexpr double cotangent_border_scale = 0.5;
+constexpr double outline_border_scale = 2. / 3.;
+
+// Fills the rows of `adj` that the filters need: cotangent weights of `xyz`, uniform with the
+// border along the outline, uniform with the border fixed.
+inline void set_weighted_rows(Vertex_adjacency& adj, const std::vector<Face_indices>& faces,
+                              const std::vector<double>& xyz)
+{
+  adj.cotangent = weighted_rows(adj, faces, &xyz, cotangent_border_scale);
+  adj.outline = weighted_rows(adj, faces, nullptr, outline_border_scale);
+  adj.fixed = weighted_rows(adj, faces, nullptr, 0.);
+}
+
+// One step of factor `lambda` with the rows `r` of `adj` on a `channels`-channel signal, or
+// with `transposed` its transpose x_i <- (1 - lambda s_i) x_i + lambda sum_{j in N(i)} s_j weight(j -> i) x_j.
+inline void weighted_step(const Vertex_adjacency& adj, const Weighted_rows& r, double lambda, std::vector<double>& x,
+                          std::size_t channels, bool transposed, std::vector<double>& tmp)
+{
+  const std::size_t n = adj.size();
+  tmp.assign(x.size(), 0.);
+  for (std::size_t i = 0; i < n; ++i) {
+    double* out = &tmp[i * channels];
+    const double* own = &x[i * channels];
+    for (std::size_t e = adj.begin[i]; e < adj.begin[i + 1]; ++e) {
+      const std::size_t j = adj.nbr[e];
+      const double w = transposed ? lambda * r.scale[j] * r.weight[r.reverse[e]] : lambda * r.scale[i] * r.weight[e];
+      if (w == 0.) continue;
+      const double* in = &x[j * channels];
+      for (std::size_t c = 0; c < channels; ++c) out[c] += w * in[c];
+    }
+    const double keep = 1. - lambda * r.scale[i];
+    for (std::size_t c = 0; c < channels; ++c) out[c] += keep * own[c];
+  }
+  x.swap(tmp);
 }
 
 // One uniform ("umbrella") Laplacian step x_i <- x_i + lambda (mean_{j in N(i)} x_j - x_i),
@@ -107,17 +246,31 @@ inline void umbrella_step(const Vertex_adjacency& adj, double lambda, std::vecto
   x.swap(tmp);
 }
 
-// Applies `f` (or its transpose) to a `channels`-channel signal.
+// Applies `f` (or its transpose) to a `channels`-channel signal. A cotangent filter needs
+// `adj.cotangent`, one with the border along the outline or fixed `adj.outline` or
+// `adj.fixed` (weighted_rows()).
 inline void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter& f, std::vector<double>& x,
                                 std::size_t channels, bool transposed = false)
 {
+  if (f.family == Linear_filter::identity || f.steps == 0) return;
+  const bool cot = f.family == Linear_filter::cotangent;
+  const Weighted_rows* rows = cot                                     ? &adj.cotangent
+                              : f.border == Linear_filter::outline ? &adj.outline
+                              : f.border == Linear_filter::fixed   ? &adj.fixed
+                                                                   : nullptr;
+  if (rows && rows->empty() && adj.size() > 0)
+    throw Error("cgal_wm: this filter needs the weighted rows of the original");
   std::vector<double> tmp;
-  for (unsigned s = 0; s < f.steps && f.family != Linear_filter::identity; ++s) {
-    if (f.family == Linear_filter::laplacian) {
-      umbrella_step(adj, f.lambda, x, channels, transposed, tmp);
+  auto step = [&](double factor) {
+    if (rows) weighted_step(adj, *rows, factor, x, channels, transposed, tmp);
+    else umbrella_step(adj, factor, x, channels, transposed, tmp);
+  };
+  for (unsigned s = 0; s < f.steps; ++s) {
+    if (f.family != Linear_filter::taubin) {
+      step(f.lambda);
     } else { // one Taubin step is Q_mu P_lambda; its transpose P_lambda^T Q_mu^T
-      umbrella_step(adj, transposed ? f.mu : f.lambda, x, channels, transposed, tmp);
-      umbrella_step(adj, transposed ? f.lambda : f.mu, x, channels, transposed, tmp);
+      step(transposed ? f.mu : f.lambda);
+      step(transposed ? f.lambda : f.mu);
     }
   }
 }
@@ -171,7 +324,10 @@ inline Filter_fit choose_filter(const Vertex_adjacency& adj, const std::vector<d
     for (unsigned k = 1; k <= max_steps; ++k) {
       apply_linear_filter(adj, f, X, 3); // one more step
       auto [g, c] = fit_frame(X, S, present, similarity);
-      if (c < best.cost) best = {Linear_filter{f.family, f.lambda, f.mu, k}, g, c};
+      if (c < best.cost) {
+        best = {f, g, c};
+        best.filter.steps = k;
+      }
     }
   }
   return best;

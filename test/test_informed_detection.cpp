@@ -59,6 +59,16 @@ Mesh with_positions(const Mesh& m, const std::vector<Point>& p)
   return out;
 }
 
+// 64 bits at a vertex RMS of 1.3e-4: about 1e-4 of the diagonal in surface RMS, the budget at
+// which remeshing, other tools' smoothing and subdivision are measured.
+cgal_wm::Embedding_options budget_options()
+{
+  cgal_wm::Embedding_options opt;
+  opt.bits = 64;
+  opt.target_rms = 1.3e-4;
+  return opt;
+}
+
 // The null on one observation: 1,000 random keys; the rate of p <= 0.01 and the smallest p.
 struct Null_run {
   double rate_below_001 = 0.;
@@ -349,10 +359,7 @@ TEST_CASE("smoothing with other border rules, at a surface RMS of about 1e-4: co
   using F = cgal_wm::Linear_filter;
   for (const std::string name : {"head", "camel"}) { // head has a border, camel none
     const Mesh m = test::load(name);
-    cgal_wm::Embedding_options opt;
-    opt.bits = 64;
-    opt.target_rms = 1.3e-4;
-    const cgal_wm::Watermark_embedder<K> e(m, opt);
+    const cgal_wm::Watermark_embedder<K> e(m, budget_options());
     const auto marked = e.embed("owner");
     const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
     Mesh cot = with_positions(m, marked.positions);
@@ -427,10 +434,7 @@ TEST_CASE("the surface reading: calibrated on copies of other connectivity, exac
           "[informed][surface]")
 {
   const Mesh m = test::load("head");
-  cgal_wm::Embedding_options opt;
-  opt.bits = 64;
-  opt.target_rms = 1.3e-4; // about 1e-4 of the diagonal in surface RMS, where remeshing wins today
-  const cgal_wm::Watermark_embedder<K> e(m, opt);
+  const cgal_wm::Watermark_embedder<K> e(m, budget_options());
   const auto marked = e.embed("owner");
   const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
   const double diagonal = marked.record.diagonal;
@@ -508,6 +512,86 @@ TEST_CASE("the surface reading: calibrated on copies of other connectivity, exac
     for (const auto& [name, points] : copies) {
       const auto obs = cgal_wm::observe_on_surface(ref, points);
       const auto null = null_run(marked.record, obs, 2029);
+      INFO(name << ": rate of p <= 0.01 " << null.rate_below_001 << ", smallest p " << null.smallest << ", residual "
+                << obs.residual_rms);
+      CHECK(null.rate_below_001 <= 0.02);
+      CHECK(null.smallest > 1e-6);
+    }
+  }
+}
+
+TEST_CASE("the vertex reading: a Loop-subdivided copy read through Loop's mask, calibrated, and chosen only "
+          "when it explains the copy better",
+          "[informed][matched]")
+{
+  const Mesh m = test::load("head");
+  const cgal_wm::Watermark_embedder<K> e(m, budget_options());
+  const auto marked = e.embed("owner");
+  const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
+  const cgal_wm::Watermark_detector<K> det(e, marked.record);
+  const double diagonal = marked.record.diagonal;
+  auto aligned = [&](Mesh c, auto attack) {
+    attack(c);
+    auto a = cgal_wm::align_copy(e.pyramid(), m, c, diagonal);
+    REQUIRE(a.resampled);
+    return a;
+  };
+  auto loop = [](Mesh& c) { cgal_wm::subdivide(c, cgal_wm::Subdivision_scheme::loop); };
+  auto remesh = [](Mesh& c) { cgal_wm::remesh_isotropically(c); };
+
+  SECTION("Loop subdivision of the marked copy: every sign, and the detector uses it")
+  {
+    const auto a = aligned(with_positions(m, marked.positions), loop);
+    const auto obs = cgal_wm::observe_matched(ref, a.suspect_points);
+    const auto r = cgal_wm::decide_informed(marked.record, obs, "owner");
+    const auto resampled = cgal_wm::observe_informed(ref, a.positions, &a.missing);
+    INFO("vertex reading z " << r.z << " p " << r.p_value << " residual " << obs.residual_rms << " ("
+                             << obs.present << " vertices); resampled residual " << resampled.residual_rms
+                             << ", p " << cgal_wm::decide_informed(marked.record, resampled, "owner").p_value);
+    CHECK(obs.filter.description() == "loop subdivision mask");
+    CHECK(10 * obs.present >= 9 * ref.vertex_count());
+    CHECK(obs.residual_rms < resampled.residual_rms);
+    CHECK(r.p_value < 1e-15);
+    const auto w = cgal_wm::internal::informed_reference_bits(marked.record, "owner");
+    std::size_t agree = 0;
+    for (std::size_t k = 0; k < obs.y.size(); ++k) agree += w[k] * obs.y[k] > 0.;
+    CHECK(agree == marked.record.bits);
+    const auto d = det.detect_copy(with_positions(m, marked.positions), "owner"); // same connectivity: not used
+    CHECK(d.informed_filter != "loop subdivision mask");
+    Mesh sub = with_positions(m, marked.positions);
+    loop(sub);
+    const auto ds = det.detect_copy(sub, "owner");
+    INFO("detector: p " << ds.p_value << ", informed " << ds.informed_p_value << " (" << ds.informed_filter << ")");
+    CHECK(ds.detected);
+    CHECK(ds.informed_p_value == std::min(1., 2. * std::min(r.p_value, ds.surface_p_value)));
+    CHECK_FALSE(det.detect_copy(sub, "someone else").detected);
+  }
+
+  SECTION("a remeshed copy keeps the resampled reading")
+  {
+    const auto a = aligned(with_positions(m, marked.positions), remesh);
+    const auto obs = cgal_wm::observe_matched(ref, a.suspect_points);
+    const auto resampled = cgal_wm::observe_informed(ref, a.positions, &a.missing);
+    INFO("vertex reading residual " << obs.residual_rms << ", resampled " << resampled.residual_rms);
+    CHECK(obs.residual_rms > resampled.residual_rms);
+    Mesh c = with_positions(m, marked.positions);
+    remesh(c);
+    CHECK(det.detect_copy(c, "owner").informed_filter != "loop subdivision mask");
+  }
+
+  SECTION("unmarked and wrong-key copies (1,000 keys each)")
+  {
+    std::vector<std::pair<std::string, std::vector<Point>>> copies;
+    copies.emplace_back("loop subdivision", aligned(m, loop).suspect_points);
+    copies.emplace_back("remeshed", aligned(m, remesh).suspect_points);
+    copies.emplace_back("noise 0.2%, loop subdivision", aligned(m, [&](Mesh& c) {
+                          cgal_wm::add_uniform_noise(c, 0.002, 43);
+                          loop(c);
+                        }).suspect_points);
+    copies.emplace_back("marked, loop subdivision, other keys", aligned(with_positions(m, marked.positions), loop).suspect_points);
+    for (const auto& [name, points] : copies) {
+      const auto obs = cgal_wm::observe_matched(ref, points);
+      const auto null = null_run(marked.record, obs, 2031);
       INFO(name << ": rate of p <= 0.01 " << null.rate_below_001 << ", smallest p " << null.smallest << ", residual "
                 << obs.residual_rms);
       CHECK(null.rate_below_001 <= 0.02);

@@ -175,14 +175,21 @@ private:
     return *informed_->reference;
   }
 
-  // Runs the informed detector on `suspect` (and, for a resampled suspect, the surface reading
-  // of its own points `surface`) and decides on the statistic in force.
+  // Runs the informed detector on `suspect` (and, for a resampled suspect, the vertex and
+  // surface readings of its own points `surface`) and decides on the statistic in force.
   void add_informed(Detection_result& d, const std::vector<Point_3>& suspect, const std::string& key, double pfa,
                     const std::vector<char>* missing, const std::vector<Point_3>* surface = nullptr) const
   {
     Informed_detection_options o;
     o.max_false_positive_rate = pfa;
-    auto inf = detect_informed(informed_reference(), suspect, key, missing, o);
+    const Informed_reference<Kernel>& ref = informed_reference();
+    Informed_observation obs = observe_informed(ref, suspect, missing, o);
+    if (surface) { // the vertex reading replaces the resampled one when it explains the copy better
+      Informed_observation matched = observe_matched(ref, *surface, o);
+      if (10 * matched.present >= 9 * ref.vertex_count() && matched.residual_rms < obs.residual_rms)
+        obs = std::move(matched);
+    }
+    auto inf = decide_informed(record_, obs, key, pfa);
     d.informed_p_value = inf.p_value;
     d.informed_z = inf.z;
     d.informed_filter = inf.filter.description();

@@ -31,6 +31,7 @@
 /// reading of the resampled positions.
 
 #include <cgal_wm/exceptions.h>
+#include <cgal_wm/internal/geometry.h>
 #include <cgal_wm/internal/linear_filters.h>
 #include <cgal_wm/payload.h>
 #include <cgal_wm/pyramid.h>
@@ -280,7 +281,61 @@ struct Informed_observation {
   Linear_filter filter;       ///< the chosen H
   Similarity similarity;      ///< the G fitted with it (identity unless `similarity` is on)
   double residual_rms = 0.;   ///< RMS of |G^-1(S) - H(O)| over present vertices / the record's diagonal
+  std::size_t present = 0;    ///< vertices (or points) read
 };
+
+namespace internal {
+
+// The observation of the positions S (x y z per original vertex) over the present vertices,
+// for the filter and similarity `fit` (observe_informed(), from "Cost" on).
+template <typename Kernel>
+Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const std::vector<double>& S,
+                                    const std::vector<char>& present, const Filter_fit& fit)
+{
+  const std::size_t N = ref.vertex_count();
+  const Watermark_record& rec = ref.record();
+  Informed_observation out;
+  const Linear_filter& H = fit.filter;
+  out.filter = H;
+  out.similarity = fit.similarity;
+  out.present = std::size_t(std::count(present.begin(), present.end(), char(1)));
+  out.residual_rms =
+      std::sqrt(fit.cost / double(std::max<std::size_t>(1, out.present))) / fit.similarity.scale / rec.diagonal;
+  // <m (G^-1(S) - H(O)), H(B_i)> = <H^T (m (G^-1(S) - H(O))), B_i>
+  const Similarity back = fit.similarity.inverse();
+  std::vector<double> res = ref.original();
+  apply_linear_filter(ref.adjacency(), H, res, 3);
+  for (std::size_t i = 0; i < N; ++i) {
+    const Eigen::Vector3d s = present[i] ? back(Eigen::Vector3d(S[3 * i], S[3 * i + 1], S[3 * i + 2])) : Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) res[3 * i + c] = present[i] ? s[c] - res[3 * i + c] : 0.;
+  }
+  apply_linear_filter(ref.adjacency(), H, res, 3, true);
+  // the mark of coordinate c is sum_i delta_ic B_i: least squares (ridge) estimates of the
+  // coarse offsets from the filtered fields, then of the re-analysed offsets e = J delta that
+  // the embedding drove to a_k w_k; each weighted by a_k / var(e_k) (white-noise variance)
+  const std::size_t M = rec.marked.size();
+  Eigen::MatrixXd corr(Eigen::Index(M), 3);
+  for (std::size_t i = 0; i < M; ++i)
+    for (int c = 0; c < 3; ++c) {
+      double s = 0.;
+      for (const auto& [v, b] : ref.response(i)) s += b * res[3 * std::size_t(v) + c];
+      corr(Eigen::Index(i), c) = s;
+    }
+  Eigen::MatrixXd gram = filtered_gram(ref, H, present);
+  if (M > 0) gram.diagonal().array() += 1e-3 * gram.diagonal().mean() + std::numeric_limits<double>::min();
+  const Eigen::LDLT<Eigen::MatrixXd> solver(gram);
+  const Eigen::MatrixXd& J = ref.coarse_response();
+  const Eigen::MatrixXd e = J * solver.solve(corr), var = J * solver.solve(J.transpose());
+  out.y.reserve(rec.bits);
+  for (std::size_t j = 0; j < M; ++j) {
+    const double v = var(Eigen::Index(j), Eigen::Index(j));
+    for (unsigned c = 0; c < rec.marked[j].bits; ++c)
+      out.y.push_back(present[rec.marked[j].vertex] && v > 0. ? rec.marked[j].min_edge * e(Eigen::Index(j), c) / v : 0.);
+  }
+  return out;
+}
+
+} // namespace internal
 
 /// \ingroup cgal_wm_informed
 /// Reads the observation of the file documentation from positions in the original's
@@ -312,46 +367,9 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
     for (int c = 0; c < 3; ++c) S[3 * i + c] = CGAL::to_double(suspect[i][c]);
     if ((missing && (*missing)[i]) || !std::isfinite(S[3 * i] + S[3 * i + 1] + S[3 * i + 2])) present[i] = 0;
   }
-  Informed_observation out;
   const internal::Filter_fit fit = internal::choose_filter(ref.adjacency(), ref.original(), S, present,
                                                            internal::filter_family(o), o.max_steps, o.similarity);
-  const Linear_filter& H = fit.filter;
-  out.filter = H;
-  out.similarity = fit.similarity;
-  const auto kept = std::size_t(std::count(present.begin(), present.end(), char(1)));
-  out.residual_rms = std::sqrt(fit.cost / double(std::max<std::size_t>(1, kept))) / fit.similarity.scale / rec.diagonal;
-  // <m (G^-1(S) - H(O)), H(B_i)> = <H^T (m (G^-1(S) - H(O))), B_i>
-  const Similarity back = fit.similarity.inverse();
-  std::vector<double> res = ref.original();
-  internal::apply_linear_filter(ref.adjacency(), H, res, 3);
-  for (std::size_t i = 0; i < N; ++i) {
-    const Eigen::Vector3d s = present[i] ? back(Eigen::Vector3d(S[3 * i], S[3 * i + 1], S[3 * i + 2])) : Eigen::Vector3d::Zero();
-    for (int c = 0; c < 3; ++c) res[3 * i + c] = present[i] ? s[c] - res[3 * i + c] : 0.;
-  }
-  internal::apply_linear_filter(ref.adjacency(), H, res, 3, true);
-  // the mark of coordinate c is sum_i delta_ic B_i: least squares (ridge) estimates of the
-  // coarse offsets from the filtered fields, then of the re-analysed offsets e = J delta that
-  // the embedding drove to a_k w_k; each weighted by a_k / var(e_k) (white-noise variance)
-  const std::size_t M = rec.marked.size();
-  Eigen::MatrixXd corr(Eigen::Index(M), 3);
-  for (std::size_t i = 0; i < M; ++i)
-    for (int c = 0; c < 3; ++c) {
-      double s = 0.;
-      for (const auto& [v, b] : ref.response(i)) s += b * res[3 * std::size_t(v) + c];
-      corr(Eigen::Index(i), c) = s;
-    }
-  Eigen::MatrixXd gram = internal::filtered_gram(ref, H, present);
-  if (M > 0) gram.diagonal().array() += 1e-3 * gram.diagonal().mean() + std::numeric_limits<double>::min();
-  const Eigen::LDLT<Eigen::MatrixXd> solver(gram);
-  const Eigen::MatrixXd& J = ref.coarse_response();
-  const Eigen::MatrixXd e = J * solver.solve(corr), var = J * solver.solve(J.transpose());
-  out.y.reserve(rec.bits);
-  for (std::size_t j = 0; j < M; ++j) {
-    const double v = var(Eigen::Index(j), Eigen::Index(j));
-    for (unsigned c = 0; c < rec.marked[j].bits; ++c)
-      out.y.push_back(present[rec.marked[j].vertex] && v > 0. ? rec.marked[j].min_edge * e(Eigen::Index(j), c) / v : 0.);
-  }
-  return out;
+  return internal::observe_fitted(ref, S, present, fit);
 }
 
 namespace internal {
@@ -508,6 +526,7 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
   const Eigen::MatrixXd inverse = solver.solve(Eigen::MatrixXd::Identity(u, u));
   const double rss = std::max(0., dd - 2. * delta.dot(Atd) + delta.dot(AtA * delta));
   out.residual_rms = std::sqrt(rss / double(std::max<std::size_t>(1, kept))) / rec.diagonal;
+  out.present = kept;
   // e = J delta per coordinate, var(e_jc) = J_j K_cc J_j^T (K the inverse's c block)
   const Eigen::MatrixXd& J = ref.coarse_response();
   Eigen::MatrixXd e(m, 3), var(m, 3), K(m, m);
@@ -527,6 +546,63 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
       out.y[k] = v > 0. ? rec.marked[j].min_edge * e(Eigen::Index(j), Eigen::Index(c)) / v : 0.;
     }
   return out;
+}
+
+/// \ingroup cgal_wm_informed
+/// The vertex reading: the observation of observe_informed() from a suspect's own points, each
+/// original vertex i standing for the point nearest `L(O)_i`, L the mask of Loop
+/// subdivision's old vertices (`Linear_filter::loop`). One Loop step of the marked mesh M puts
+/// a point exactly at `L(M)_i`, at the mark's distance from `L(O)_i`, and the filter L then
+/// reads the mark as exactly as if the connectivity had been kept; resampling reads between
+/// the points, where the subdivided surface lies off the original by more than the mark. A
+/// vertex whose point is farther from `L(O)_i` than half its mean edge length is left out (the
+/// copy lacks it). The similarity is fitted as for observe_informed()
+/// (`o.similarity`). The matching depends on the points, never on a key's signs, so
+/// decide_informed() gives a conservative p-value for it too. The detector uses it instead of
+/// the resampled positions when it keeps 90 % of the vertices and leaves a smaller residual
+/// (Watermark_detector, docs/algorithm.md §10).
+///
+/// Cost: a k-d tree over the points and one nearest-point query per original vertex; then as
+/// observe_informed() for one filter.
+/// \param points the suspect's points, in the original's frame (at least one)
+/// \return the observation; its filter is `Linear_filter::loop`
+template <typename Kernel>
+Informed_observation observe_matched(const Informed_reference<Kernel>& ref,
+                                     const std::vector<typename Kernel::Point_3>& points,
+                                     const Informed_detection_options& o = Informed_detection_options())
+{
+  using Point_3 = typename Kernel::Point_3;
+  const std::size_t N = ref.vertex_count();
+  Informed_observation out;
+  out.y.assign(ref.record().bits, 0.);
+  out.filter = Linear_filter{Linear_filter::loop, 1., 0., 1};
+  if (points.empty() || N == 0) return out;
+  std::vector<double> LO = ref.original();
+  internal::apply_linear_filter(ref.adjacency(), out.filter, LO, 3);
+  const internal::Indexed_point_tree<Point_3> tree(points);
+  std::vector<double> S(3 * N), distances(N);
+  for (std::size_t i = 0; i < N; ++i) {
+    const Point_3 q(LO[3 * i], LO[3 * i + 1], LO[3 * i + 2]);
+    const Point_3& p = points[tree.nearest(q)];
+    for (int c = 0; c < 3; ++c) S[3 * i + std::size_t(c)] = CGAL::to_double(p[c]);
+    distances[i] = std::sqrt(CGAL::to_double(CGAL::squared_distance(p, q)));
+  }
+  // a point farther than half the vertex's mean edge is not its image (the copy lacks it)
+  const internal::Vertex_adjacency& adj = ref.adjacency();
+  const std::vector<double>& O = ref.original();
+  std::vector<char> present(N, 0);
+  for (std::size_t i = 0; i < N; ++i) {
+    double sum = 0.;
+    for (std::size_t e = adj.begin[i]; e < adj.begin[i + 1]; ++e) {
+      const std::size_t j = adj.nbr[e];
+      sum += std::sqrt((O[3 * i] - O[3 * j]) * (O[3 * i] - O[3 * j]) + (O[3 * i + 1] - O[3 * j + 1]) * (O[3 * i + 1] - O[3 * j + 1]) +
+                       (O[3 * i + 2] - O[3 * j + 2]) * (O[3 * i + 2] - O[3 * j + 2]));
+    }
+    const std::size_t d = adj.degree(i);
+    present[i] = d > 0 && distances[i] <= 0.5 * sum / double(d) && std::isfinite(S[3 * i] + S[3 * i + 1] + S[3 * i + 2]);
+  }
+  auto [g, cost] = internal::fit_frame(LO, S, present, o.similarity);
+  return internal::observe_fitted(ref, S, present, internal::Filter_fit{out.filter, g, cost});
 }
 
 /// \ingroup cgal_wm_informed

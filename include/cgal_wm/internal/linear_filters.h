@@ -30,8 +30,12 @@ struct Linear_filter {
   /// `identity`; `laplacian`: `steps` uniform Laplacian steps of factor `lambda` (the step of
   /// `laplacian_smooth()`); `taubin`: `steps` pairs of such steps with factors `lambda`, `mu`;
   /// `cotangent`: `steps` cotangent-weighted Laplacian steps of factor `lambda`, with the
-  /// weights of the original's geometry (the step of `cotangent_smooth()`).
-  enum Family { identity, laplacian, taubin, cotangent };
+  /// weights of the original's geometry (the step of `cotangent_smooth()`); `loop`: where one
+  /// Loop subdivision step puts the old vertices, `(1 - l_n) x_i + l_n (mean of the ring)` with
+  /// `l_n = 5/8 - (3/8 + cos(2 pi / n) / 4)^2` inside and `3/4 x_i + 1/8 (a + b)` on the border
+  /// (a, b the border neighbours); `lambda` 1 and `steps` 1 (the vertex reading,
+  /// observe_matched()).
+  enum Family { identity, laplacian, taubin, cotangent, loop };
   Family family = identity;
   double lambda = 0.;   ///< first (or only) step factor
   double mu = 0.;       ///< Taubin's second, negative, factor
@@ -46,7 +50,8 @@ struct Linear_filter {
   Border border = ring; ///< default `ring`
 
   /// e.g. "identity", "laplacian 0.5 x 15", "taubin 0.5/-0.53 x 30", "cotangent 0.9 x 3",
-  /// "taubin 0.5/-0.53 x 30, border along the outline", "laplacian 0.5 x 10, border fixed".
+  /// "taubin 0.5/-0.53 x 30, border along the outline", "laplacian 0.5 x 10, border fixed",
+  /// "loop subdivision mask".
   std::string description() const
   {
     if (family == identity || steps == 0) return "identity";
@@ -60,6 +65,7 @@ struct Linear_filter {
                               : border == outline                    ? ", border along the outline"
                                                                      : ", border fixed";
     if (family == taubin) return "taubin " + num(lambda) + "/" + num(mu) + " x " + std::to_string(steps) + along;
+    if (family == loop) return "loop subdivision mask";
     return (family == laplacian ? "laplacian " : "cotangent ") + num(lambda) + " x " + std::to_string(steps) + along;
   }
 };
@@ -85,13 +91,14 @@ struct Weighted_rows {
 
 // The 1-rings of a triangle mesh given by index triples, as compressed rows: the neighbours
 // of vertex i are nbr[begin[i] .. begin[i + 1]), each once, in increasing order; `cotangent`
-// `outline` and `fixed` are empty until weighted_rows() fills them.
+// `outline`, `fixed` and `loop` are empty until set_weighted_rows() fills them.
 struct Vertex_adjacency {
   std::vector<std::size_t> begin;
   std::vector<Index> nbr;
   Weighted_rows cotangent; // cotangent weights inside, the border along the outline
   Weighted_rows outline;   // uniform weights inside, the border along the outline
   Weighted_rows fixed;     // uniform weights inside, the border fixed
+  Weighted_rows loop;      // Loop's mask of the old vertices
   std::size_t size() const { return begin.empty() ? 0 : begin.size() - 1; }
   std::size_t degree(std::size_t i) const { return begin[i + 1] - begin[i]; }
   // The entry of j in row i (j must be a neighbour of i).
@@ -186,13 +193,19 @@ constexpr double cotangent_border_scale = 0.5;
 constexpr double outline_border_scale = 2. / 3.;
 
 // Fills the rows of `adj` that the filters need: cotangent weights of `xyz`, uniform with the
-// border along the outline, uniform with the border fixed.
+// border along the outline, uniform with the border fixed, Loop's mask.
 inline void set_weighted_rows(Vertex_adjacency& adj, const std::vector<Face_indices>& faces,
                               const std::vector<double>& xyz)
 {
   adj.cotangent = weighted_rows(adj, faces, &xyz, cotangent_border_scale);
   adj.outline = weighted_rows(adj, faces, nullptr, outline_border_scale);
   adj.fixed = weighted_rows(adj, faces, nullptr, 0.);
+  adj.loop = weighted_rows(adj, faces, nullptr, 0.25); // 3/4 x + 1/8 (a + b) on the border
+  for (std::size_t i = 0; i < adj.size(); ++i)
+    if (adj.loop.scale[i] == 1.) { // inside
+      const double c = 3. / 8. + std::cos(2. * M_PI / double(adj.degree(i))) / 4.;
+      adj.loop.scale[i] = 5. / 8. - c * c;
+    }
 }
 
 // One step of factor `lambda` with the rows `r` of `adj` on a `channels`-channel signal, or
@@ -255,6 +268,7 @@ inline void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter
   if (f.family == Linear_filter::identity || f.steps == 0) return;
   const bool cot = f.family == Linear_filter::cotangent;
   const Weighted_rows* rows = cot                                     ? &adj.cotangent
+                              : f.family == Linear_filter::loop    ? &adj.loop
                               : f.border == Linear_filter::outline ? &adj.outline
                               : f.border == Linear_filter::fixed   ? &adj.fixed
                                                                    : nullptr;

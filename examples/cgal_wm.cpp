@@ -223,12 +223,15 @@ std::size_t drop_non_finite_vertices(Mesh& m)
 // vertices, polygons, duplicated faces, several components...) is repaired into one. Sets
 // `dropped` to the vertices with non-finite coordinates and `repaired` to what the repair
 // changed (empty when the file was a valid mesh).
-Mesh read_suspect_mesh(const std::string& path, std::size_t& dropped, std::string& repaired)
+// A file with no usable triangle is read as a point set: `points` receives it and the mesh is
+// empty.
+Mesh read_suspect_mesh(const std::string& path, std::size_t& dropped, std::string& repaired,
+                       std::vector<Kernel::Point_3>& points)
 {
   Mesh m;
   const auto r = [&] {
     const cgal_wm::internal::Silence_cerr quiet;
-    return cgal_wm::read_suspect(path, m, cgal_wm::Suspect_reading::keep_valid_mesh);
+    return cgal_wm::read_suspect(path, m, points, cgal_wm::Suspect_reading::keep_valid_mesh);
   }();
   if (r.kept_as_mesh) {
     dropped = drop_non_finite_vertices(m);
@@ -236,6 +239,12 @@ Mesh read_suspect_mesh(const std::string& path, std::size_t& dropped, std::strin
   }
   dropped = r.non_finite_points;
   std::ostringstream os;
+  if (r.point_set) {
+    os << "read as a point set of " << r.vertices << " points (no usable triangle among " << r.input_polygons
+       << " polygons; " << r.merged_points << " duplicate points merged)";
+    repaired = os.str();
+    return m;
+  }
   os << "read as a polygon soup of " << r.input_points << " points and " << r.input_polygons << " polygons: ";
   os << r.invalid_polygons << " invalid polygons, " << r.merged_points << " merged points, " << r.triangulated_polygons
      << " polygons triangulated, " << r.degenerate_triangles << " degenerate and " << r.duplicate_triangles
@@ -246,13 +255,20 @@ Mesh read_suspect_mesh(const std::string& path, std::size_t& dropped, std::strin
   return m;
 }
 
-void check_suspect(const Mesh& m)
+// A suspect's coordinates within +-1e30 and a non-zero extent: its mesh's, or, when it was read
+// as a point set, its points'.
+void check_suspect(const Mesh& m, const std::vector<Kernel::Point_3>& points)
 {
-  for (auto v : m.vertices())
+  CGAL::Bbox_3 box;
+  auto check = [&](const Kernel::Point_3& p) {
     for (int c = 0; c < 3; ++c)
-      if (!(std::abs(m.point(v)[c]) <= cgal_wm::internal::max_coordinate))
+      if (!(std::abs(p[c]) <= cgal_wm::internal::max_coordinate))
         throw cgal_wm::Invalid_mesh_error("cgal_wm: the suspect has a coordinate beyond 1e30 in magnitude");
-  if (!(cgal_wm::largest_bounding_box_side(m) >= 1. / cgal_wm::internal::max_coordinate))
+    box += p.bbox();
+  };
+  for (auto v : m.vertices()) check(m.point(v));
+  for (const auto& p : points) check(p);
+  if (!(cgal_wm::internal::largest_side_of(box) >= 1. / cgal_wm::internal::max_coordinate))
     throw cgal_wm::Invalid_mesh_error("cgal_wm: the suspect has no extent (all vertices coincide)");
 }
 
@@ -431,7 +447,7 @@ int cmd_detect(const std::vector<std::string>& args)
   po::options_description o("detect options (the key may also come from the environment variable CGAL_WM_KEY)");
   o.add_options()("original", po::value<std::string>()->required(), "the original (unmarked) mesh")(
       "suspect", po::value<std::vector<std::string>>()->required(),
-      "the meshes to test (several: the original's pyramid is built once for all)");
+      "the meshes or point sets to test (several: the original's pyramid is built once for all)");
   add_key_options(o);
   o.add_options()("record", po::value<std::string>()->required(), "the record written by embed")(
       "max-pfa", po::value<std::string>()->default_value("1e-06"), "false-positive rate of the decision, in (0, 1)")(
@@ -468,19 +484,26 @@ int cmd_detect(const std::vector<std::string>& args)
   std::size_t dropped = 0;
   std::string repaired;
   Mesh first;
+  std::vector<Kernel::Point_3> first_points;
   if (!batch) {
-    first = read_suspect_mesh(suspects.front(), dropped, repaired);
-    check_suspect(first);
+    first = read_suspect_mesh(suspects.front(), dropped, repaired, first_points);
+    check_suspect(first, first_points);
   }
   Progress progress(vm.count("quiet") > 0, original.number_of_vertices());
   auto detector =
       progress.step("rebuilding the original's pyramid", [&] { return cgal_wm::Watermark_detector<Kernel>(original, record); });
   detector.set_statistic(statistic);
+  // a suspect read as a point set is tested as one
+  auto detect = [&](const Mesh& mesh, const std::vector<Kernel::Point_3>& points) {
+    return points.empty() ? detector.detect_copy(original, mesh, key, pfa, copy_options)
+                          : detector.detect_point_set(points, key, pfa, copy_options);
+  };
   if (!batch) {
-    const auto d = progress.step("detecting", [&] { return detector.detect_copy(original, first, key, pfa, copy_options); });
+    const auto d = progress.step("detecting", [&] { return detect(first, first_points); });
     if (vm.count("json")) {
       json j = detection_json(d, pfa, dropped);
       j["suspect_repairs"] = repaired.empty() ? json(nullptr) : json(repaired);
+      j["suspect_point_set"] = !first_points.empty();
       j["seconds"] = clock.seconds();
       print_json(j);
     } else {
@@ -497,14 +520,15 @@ int cmd_detect(const std::vector<std::string>& args)
     try {
       dropped = 0;
       repaired.clear();
-      Mesh suspect = read_suspect_mesh(path, dropped, repaired);
-      check_suspect(suspect);
-      const auto d =
-          progress.step("detecting " + path, [&] { return detector.detect_copy(original, suspect, key, pfa, copy_options); });
+      std::vector<Kernel::Point_3> points;
+      Mesh suspect = read_suspect_mesh(path, dropped, repaired, points);
+      check_suspect(suspect, points);
+      const auto d = progress.step("detecting " + path, [&] { return detect(suspect, points); });
       detected += d.detected ? 1 : 0;
       if (vm.count("json")) {
         j = detection_json(d, pfa, dropped);
         j["suspect_repairs"] = repaired.empty() ? json(nullptr) : json(repaired);
+        j["suspect_point_set"] = !points.empty();
       } else {
         std::cout << path << ": ";
         print_detection(d, pfa, dropped, repaired);

@@ -5,7 +5,7 @@
 # part of the tests: it needs Debian's `meshlab`, `xvfb`, `xauth` and `libopenmesh-apps`
 # packages (installed when missing, as root or with sudo).
 #
-#   bash scripts/third_party_attacks.sh [--keys N] [--embed "OPTIONS"] [--out DIR] MESH...
+#   bash scripts/third_party_attacks.sh [--keys N] [--embed "OPTIONS"] [--out DIR] [--attacks A,B,...] MESH...
 #
 # Prints one JSON line per (mesh, key, attack) and a markdown summary at the end; the copies
 # stay in DIR (default third_party_output/).
@@ -13,17 +13,18 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 source scripts/common.sh
 
-keys=2 embed_opts="" out=third_party_output meshes=()
+keys=2 embed_opts="" out=third_party_output only="" meshes=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --keys) keys="$2"; shift 2 ;;
     --embed) embed_opts="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
+    --attacks) only="$2"; shift 2 ;; # a comma-separated subset of the attacks below
     -*) echo "third_party_attacks.sh: unknown option $1" >&2; exit 2 ;;
     *) meshes+=("$1"); shift ;;
   esac
 done
-[[ ${#meshes[@]} -gt 0 ]] || { echo "usage: third_party_attacks.sh [--keys N] [--embed OPTS] [--out DIR] MESH..." >&2; exit 2; }
+[[ ${#meshes[@]} -gt 0 ]] || { echo "usage: third_party_attacks.sh [--keys N] [--embed OPTS] [--out DIR] [--attacks A,B,...] MESH..." >&2; exit 2; }
 
 if [[ "${CGAL_WM_SKIP_PACKAGES:-0}" != 1 ]]; then
   CGAL_WM_REQUIRED_PACKAGES+=(meshlab xvfb xauth libopenmesh-apps)
@@ -56,6 +57,7 @@ def mean_edge(path):
         edges.update((min(a, b), max(a, b)) for a, b in zip(f, f[1:] + f[:1]))
     return sum(math.dist(pts[a], pts[b]) for a, b in edges) / len(edges)
 edge = mean_edge(sys.argv[4]) if name == "remesh" else 0.
+nv = int(" ".join(l.split("#")[0] for l in open(sys.argv[4])).split()[1])
 def p(t, n, v, extra=""):
     return f'  <Param type="{t}" value="{v}" name="{n}"{extra}/>'
 absp = lambda n, v: p("RichAbsPerc", n, v, f' min="0" max="{diag}"')
@@ -74,6 +76,9 @@ F = {
  "clustering_1pct": ("Simplification: Clustering Decimation", [absp("Threshold", cell), p("RichBool","Selected","false")]),
  "loop": ("Subdivision Surfaces: Loop", ['  <Param type="RichEnum" value="0" enum_val0="Loop" enum_val1="Enhance regularity" enum_val2="Enhance continuity" enum_cardinality="3" name="LoopWeight"/>', p("RichInt","Iterations",1), absp("Threshold", 0), p("RichBool","Selected","false")]),
  "midpoint": ("Subdivision Surfaces: Midpoint", [p("RichInt","Iterations",1), absp("Threshold", 0), p("RichBool","Selected","false")]),
+ # point clouds: as many Poisson-disk samples as the mesh has vertices, twice as many random ones
+ "poisson_disk": ("Poisson-disk Sampling", [p("RichInt","SampleNum",nv), absp("Radius", 0), p("RichInt","MontecarloRate",20), p("RichBool","SaveMontecarlo","false"), p("RichBool","ApproximateGeodesicDistance","false"), p("RichBool","Subsample","false"), p("RichBool","RefineFlag","false"), p("RichMesh","RefineMesh",0), p("RichBool","BestSampleFlag","true"), p("RichInt","BestSamplePool",10), p("RichBool","ExactNumFlag","false"), p("RichFloat","RadiusVariance",1)]),
+ "montecarlo": ("Montecarlo Sampling", [p("RichInt","SampleNum",2 * nv), p("RichBool","Weighted","false"), p("RichBool","PerFaceNormal","false"), p("RichFloat","RadiusVariance",1), p("RichBool","ExactNum","true"), p("RichBool","EdgeSampling","false")]),
 }
 title, params = F[name]
 print('<!DOCTYPE FilterScript>\n<FilterScript>\n <filter name="%s">\n%s\n </filter>\n</FilterScript>' % (title, "\n".join(params)))
@@ -97,7 +102,10 @@ run_attack() {
 }
 
 attacks=(taubin10 taubin30 laplacian_cot3 quadric_1_2 quadric_1_8 quadric_1_8_noplace clustering_1pct remesh loop
-  midpoint butterfly om_smooth_c0_10 om_smooth_c1_10 om_loop om_sqrt3 om_butterfly om_quadric_1_8)
+  midpoint butterfly poisson_disk montecarlo om_smooth_c0_10 om_smooth_c1_10 om_loop om_sqrt3 om_butterfly om_quadric_1_8)
+if [[ -n $only ]]; then
+  IFS=, read -r -a attacks <<< "$only"
+fi
 results="$out/results.jsonl"
 : > "$results"
 for mesh in "${meshes[@]}"; do

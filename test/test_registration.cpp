@@ -11,8 +11,10 @@
 
 #include <CGAL/Polygon_mesh_processing/clip.h>
 
+#include <algorithm>
 #include <array>
 #include <limits>
+#include <random>
 #include <set>
 #include <tuple>
 
@@ -139,6 +141,54 @@ TEST_CASE("registration reads both meshes through their point maps and takes its
                                               CGAL::parameters::vertex_point_map(moved));
   CHECK(same.residual <= 1e-9);
   CHECK(same.transform.scale == Approx(1.).epsilon(1e-9));
+}
+
+TEST_CASE("a point set is registered: the vertices in any order, a sample of the surface, a cropped sample, "
+          "on Surface_mesh and Polyhedron",
+          "[registration][point_set]")
+{
+  cgal_wm::Keyed_generator g(std::uint64_t(11));
+  for (const std::string name : {"head", "elephant"}) {
+    const Mesh m = test::load(name);
+    const auto poly = test::load<test::Polyhedron>(name);
+    const double diag = test::diagonal(m);
+    std::vector<Point> cloud(m.points().begin(), m.points().end());
+    std::shuffle(cloud.begin(), cloud.end(), std::mt19937(3));
+    const std::vector<Point> sample = test::surface_sample(m, 3 * num_vertices(m), 5);
+    std::vector<Point> cropped;
+    const auto b = CGAL::Polygon_mesh_processing::bbox(m);
+    for (const Point& p : sample)
+      if (p.x() < b.xmin() + 0.75 * (b.xmax() - b.xmin())) cropped.push_back(p);
+    for (const auto& [what, points] : {std::make_pair("vertices", cloud), std::make_pair("surface sample", sample),
+                                       std::make_pair("cropped sample", cropped)}) {
+      const auto s = cgal_wm::random_similarity(g.next(), 20. * diag);
+      std::vector<Point> moved;
+      for (const Point& p : points) {
+        const Eigen::Vector3d x = s(Eigen::Vector3d(p.x(), p.y(), p.z()));
+        moved.emplace_back(x.x(), x.y(), x.z());
+      }
+      const auto r = cgal_wm::register_suspect_points(m, moved);
+      const auto back = s.inverse();
+      double worst = 0.;
+      for (const Point& p : moved) {
+        const Eigen::Vector3d q(p.x(), p.y(), p.z());
+        worst = std::max(worst, (r.transform(q) - back(q)).norm());
+      }
+      INFO(name << ", " << what << " (" << points.size() << " points): worst error " << worst / diag
+                << " of the diagonal, residual " << r.residual);
+      CHECK(worst <= 1e-6 * diag);
+      CHECK(r.residual <= 1e-6);
+      // the same on a Polyhedron_3 original
+      const auto rp = cgal_wm::register_suspect_points(poly, moved);
+      CHECK(rp.transform.scale == Approx(r.transform.scale).epsilon(1e-9));
+      CHECK((rp.transform.translation - r.transform.translation).norm() <= 1e-6 * diag);
+    }
+  }
+  const Mesh m = test::load("head");
+  CHECK_THROWS_AS(cgal_wm::register_suspect_points(m, std::vector<Point>()), cgal_wm::Invalid_mesh_error);
+  CHECK_THROWS_AS(cgal_wm::register_suspect_points(
+                      m, std::vector<Point>{Point(0., 0., 0.), Point(std::numeric_limits<double>::infinity(), 0., 0.)}),
+                  cgal_wm::Invalid_mesh_error);
 }
 
 TEST_CASE("registration refuses empty, flat-to-nothing and non-finite meshes", "[registration]")

@@ -8,10 +8,13 @@
 #include <CGAL/Polyhedron_3.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
+#include <CGAL/point_generators_3.h>
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -65,6 +68,19 @@ inline double max_distance(const std::vector<Point>& a, const std::vector<Point>
   double d = 0.;
   for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, std::sqrt(CGAL::squared_distance(a[i], b[i])));
   return d;
+}
+
+// `n` points drawn uniformly (by area) on the surface of `m`, from seed `seed`: a point
+// cloud that samples the surface anywhere, not at its vertices.
+template <typename TM>
+std::vector<Point> surface_sample(const TM& m, std::size_t n, unsigned seed)
+{
+  CGAL::Random rng(seed);
+  CGAL::Random_points_in_triangle_mesh_3<TM> draw(m, rng);
+  std::vector<Point> out;
+  out.reserve(n);
+  std::copy_n(draw, n, std::back_inserter(out));
+  return out;
 }
 
 } // namespace test

@@ -173,6 +173,50 @@ Copy_alignment<typename Kernel::Point_3> align_copy(const Mesh_pyramid<Kernel>& 
   return a;
 }
 
+/// \ingroup cgal_wm_watermark
+/// Brings a suspect that is only a point set into the frame and connectivity of `original`:
+/// register_suspect_points() (unless `o.registration` is false: the points are then taken to
+/// be in the original's frame), then match_points_onto_original(); the original vertices no
+/// point stands for are missing. `suspect_points` holds the registered points.
+/// \param pyramid the pyramid of `original` (it gives the kernel of the result)
+/// \param original the original mesh
+/// \param points the suspect's points (CGAL points of any kernel)
+/// \param o what may run, and the parameters of the stages
+/// \throws Mismatch_error if `o.resampling` is false (a point set has no connectivity to keep);
+///   Invalid_mesh_error for an empty point set or non-finite coordinates.
+template <typename Kernel, typename TriangleMesh, typename PointRange>
+Copy_alignment<typename Kernel::Point_3> align_points(const Mesh_pyramid<Kernel>& /* pyramid */,
+                                                      const TriangleMesh& original, const PointRange& points,
+                                                      const Copy_detection_options& o = Copy_detection_options())
+{
+  using Point_3 = typename Kernel::Point_3;
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  if (!o.resampling)
+    throw Mismatch_error("cgal_wm: the suspect is a point set, which can only be read resampled, and resampling is off");
+  Copy_alignment<Point_3> a;
+  a.suspect_points = internal::to_points<Point_3>(points);
+  if (a.suspect_points.empty()) throw Invalid_mesh_error("cgal_wm: the suspect point set is empty");
+  auto t0 = Clock::now();
+  if (o.registration) {
+    const auto reg = register_suspect_points(original, a.suspect_points, internal::with_all_settings(o.registration_parameters));
+    a.transform = reg.transform;
+    a.registration_residual = reg.residual;
+    a.registered = true;
+    for (auto& p : a.suspect_points) p = internal::to_point<Point_3>(a.transform(internal::to_eigen(p)));
+  }
+  a.registration_seconds = since(t0);
+  t0 = Clock::now();
+  const auto rs = match_points_onto_original(original, a.suspect_points, internal::with_all_settings(o.resampling_parameters));
+  a.positions = internal::to_points<Point_3>(rs.positions);
+  a.missing = rs.missing;
+  a.matched = rs.matched;
+  a.missing_count = rs.missing_count;
+  a.resampled = true;
+  a.resampling_seconds = since(t0);
+  return a;
+}
+
 } // namespace cgal_wm
 
 #endif // CGAL_WM_COPY_ALIGNMENT_H

@@ -159,6 +159,26 @@ public:
     return detect_aligned(align_copy(pyramid(), original, suspect, record_.diagonal, o), key, max_false_positive_rate);
   }
 
+  /// Tests a suspect that is only a point set: a point cloud, or a file whose faces could not
+  /// be used (read_suspect() with a point-set output). The points are registered onto the
+  /// original and matched to its vertices (align_points()); the vertices no point stands for
+  /// are erasures. The sign test and the informed detector read the matched positions, and the
+  /// informed detector also reads the points themselves, on the original's surface and at the
+  /// original's vertices, as for a resampled mesh (detect()); the p-value is the union bound
+  /// of the readings. A cloud of the marked copy's vertices is read as the copy itself; a cloud
+  /// sampled anywhere on the marked surface is read by the surface reading.
+  /// \tparam PointRange a range of CGAL points of any kernel
+  /// \throws Mismatch_error if resampling is switched off; Invalid_mesh_error for an empty
+  ///   point set or non-finite coordinates.
+  template <typename PointRange>
+  Detection_result detect_point_set(const PointRange& points, const std::string& key,
+                                    double max_false_positive_rate = defaults::max_false_positive_rate,
+                                    const Copy_detection_options& o = Copy_detection_options()) const
+  {
+    const auto original = internal::original_mesh<CGAL::Surface_mesh<Point_3>>(pyramid());
+    return detect_aligned(align_points(pyramid(), original, points, o), key, max_false_positive_rate);
+  }
+
 private:
   // The informed detector's reference, built on first use (std::call_once: detect() may run in
   // several threads at once); shared by copies of the detector.
@@ -239,6 +259,34 @@ private:
   std::shared_ptr<Informed_cache> informed_ = std::make_shared<Informed_cache>();
 };
 
+namespace internal {
+
+// Builds the detector of `original` and `record`, sets its extractor and statistic and the
+// stages of copy detection from the named parameters of detect_watermark(), and returns
+// `test(detector, false-positive rate, options)`.
+template <typename TriangleMesh, typename NamedParameters, typename Test>
+Detection_result detect_configured(const TriangleMesh& original, const Watermark_record& record,
+                                   const NamedParameters& np, Test test)
+{
+  using CGAL::parameters::choose_parameter;
+  using CGAL::parameters::get_parameter;
+  using VPM = typename CGAL::GetVertexPointMap<TriangleMesh, NamedParameters>::const_type;
+  using Kernel = typename CGAL::Kernel_traits<typename boost::property_traits<VPM>::value_type>::Kernel;
+  Watermark_detector<Kernel> detector(original, record, np);
+  detector.set_extractor(choose_parameter(get_parameter(np, internal_np::extractor), detector.extractor()));
+  detector.set_statistic(choose_parameter(get_parameter(np, internal_np::statistic), detector.statistic()));
+  Copy_detection_options o;
+  o.registration = choose_parameter(get_parameter(np, internal_np::registration), o.registration);
+  o.resampling = choose_parameter(get_parameter(np, internal_np::resampling), o.resampling);
+  o.registration_parameters = registration_settings(np);
+  o.resampling_parameters = resampling_settings(np);
+  const double pfa =
+      choose_parameter(get_parameter(np, internal_np::max_false_positive_rate), defaults::max_false_positive_rate);
+  return test(detector, pfa, o);
+}
+
+} // namespace internal
+
 /// \ingroup cgal_wm_watermark
 /// Tests `suspect`, any copy, for the watermark of `key` described by `record`, which was made
 /// from `original`: rebuilds the original's pyramid, registers and resamples the suspect as
@@ -293,21 +341,31 @@ Detection_result detect_watermark(const TriangleMesh& original, const TriangleMe
                                   const Watermark_record& record, const std::string& key,
                                   const NamedParameters& np = CGAL::parameters::default_values())
 {
-  using CGAL::parameters::choose_parameter;
-  using CGAL::parameters::get_parameter;
-  using VPM = typename CGAL::GetVertexPointMap<TriangleMesh, NamedParameters>::const_type;
-  using Kernel = typename CGAL::Kernel_traits<typename boost::property_traits<VPM>::value_type>::Kernel;
-  Watermark_detector<Kernel> detector(original, record, np);
-  detector.set_extractor(choose_parameter(get_parameter(np, internal_np::extractor), detector.extractor()));
-  detector.set_statistic(choose_parameter(get_parameter(np, internal_np::statistic), detector.statistic()));
-  Copy_detection_options o;
-  o.registration = choose_parameter(get_parameter(np, internal_np::registration), o.registration);
-  o.resampling = choose_parameter(get_parameter(np, internal_np::resampling), o.resampling);
-  o.registration_parameters = internal::registration_settings(np);
-  o.resampling_parameters = internal::resampling_settings(np);
-  const double pfa =
-      choose_parameter(get_parameter(np, internal_np::max_false_positive_rate), defaults::max_false_positive_rate);
-  return detector.detect_copy(suspect, key, pfa, o);
+  return internal::detect_configured(original, record, np, [&](const auto& detector, double pfa, const auto& o) {
+    return detector.detect_copy(suspect, key, pfa, o);
+  });
+}
+
+/// \ingroup cgal_wm_watermark
+/// Tests `points`, a suspect that is only a point set, for the watermark of `key` described
+/// by `record`, which was made from `original`, as `Watermark_detector::detect_point_set()`
+/// does.
+///
+/// \tparam TriangleMesh a model of `FaceListGraph` and `HalfedgeGraph`
+/// \tparam PointRange a range of CGAL points of any kernel
+/// \param np optional named parameters: those of detect_watermark(), with the same defaults
+///   (`resampling` false refuses the point set)
+/// \throws Record_error if `record` was not made from `original`; Mismatch_error if resampling
+///   is off; Invalid_mesh_error for an empty point set or non-finite coordinates.
+template <typename TriangleMesh, typename PointRange,
+          typename NamedParameters = CGAL::parameters::Default_named_parameters>
+Detection_result detect_watermark_in_point_set(const TriangleMesh& original, const PointRange& points,
+                                               const Watermark_record& record, const std::string& key,
+                                               const NamedParameters& np = CGAL::parameters::default_values())
+{
+  return internal::detect_configured(original, record, np, [&](const auto& detector, double pfa, const auto& o) {
+    return detector.detect_point_set(points, key, pfa, o);
+  });
 }
 
 } // namespace cgal_wm

@@ -72,6 +72,44 @@ void read_soup(const TriangleMesh& tm, const VertexPointMap& vpm, std::vector<Ei
   faces_out = read_faces(tm, make_vertex_indices(tm));
 }
 
+// The stages of register_suspect() after the initial alignments `starts`: screening, trials
+// and refinement of the suspect points `ps` against `target` (the original); `s0` is the
+// scale estimate, `diag` the original's diagonal.
+template <typename Target>
+Registration_result register_points(const Target& target, const std::vector<Eigen::Vector3d>& ps,
+                                    std::vector<Similarity> starts, double s0, double diag, const Registration_settings& o)
+{
+  const double min_motion = o.tolerance * diag;
+  const auto screening_used = strided_subset(ps, std::min(o.screening_points, o.trial_points));
+  const auto survivors = screen_alignments(target, starts, screening_used, o, s0, min_motion);
+
+  const auto trial_used = strided_subset(ps, std::min(o.trial_points, o.max_points));
+  const Icp_stage trial{&trial_used, Pairing::nearest_point, o.trim, s0, min_motion, o.trial_iterations};
+  Similarity best;
+  double best_e = std::numeric_limits<double>::infinity(), e;
+  unsigned ran;
+  for (std::size_t k : survivors) {
+    const Similarity T = icp(target, starts[k], trial, e, ran);
+    if (e < best_e) {
+      best_e = e;
+      best = T;
+    }
+  }
+
+  // refinement: point-to-plane steps, converged with the ranking trim first, then without the
+  // farthest `final_trim` of the pairs
+  const auto all_used = strided_subset(ps, o.max_points);
+  Icp_stage refine{&all_used, Pairing::nearest_point_and_normal, o.trim, s0, min_motion, o.iterations};
+  unsigned first = 0;
+  best = icp(target, best, refine, e, first);
+  refine.trim = o.final_trim;
+  Registration_result r;
+  r.transform = icp(target, best, refine, e, r.iterations);
+  r.iterations += first;
+  r.residual = std::sqrt(e) / diag;
+  return r;
+}
+
 } // namespace internal
 
 /// \ingroup cgal_wm_registration
@@ -162,40 +200,59 @@ Registration_result register_suspect(const TriangleMesh& original, const Triangl
   if (po.empty() || ps.empty()) throw Invalid_mesh_error("cgal_wm: cannot register an empty mesh");
   const Surface_moments mo = surface_moments(po, fo), ms = surface_moments(ps, fs);
   const double diag = diagonal_of(bbox_of(original, vpm_original));
-  const double min_motion = o.tolerance * diag;
   // scale estimate from the RMS radii of the surfaces; ICP may move it by a factor 2 at most
   const double s0 = std::sqrt(mo.covariance.trace() / std::max(ms.covariance.trace(), std::numeric_limits<double>::min()));
   const Registration_target<TriangleMesh, std::remove_const_t<decltype(vpm_original)>> target(original, vpm_original);
 
-  std::vector<Similarity> starts = initial_alignments(mo, ms, s0, o.random_rotations);
-  const auto screening_used = strided_subset(ps, std::min(o.screening_points, o.trial_points));
-  const auto survivors = screen_alignments(target, starts, screening_used, o, s0, min_motion);
+  return register_points(target, ps, initial_alignments(mo, ms, s0, o.random_rotations), s0, diag, o);
+}
 
-  const auto trial_used = strided_subset(ps, std::min(o.trial_points, o.max_points));
-  const Icp_stage trial{&trial_used, Pairing::nearest_point, o.trim, s0, min_motion, o.trial_iterations};
-  Similarity best;
-  double best_e = std::numeric_limits<double>::infinity(), e;
-  unsigned ran;
-  for (std::size_t k : survivors) {
-    const Similarity T = icp(target, starts[k], trial, e, ran);
-    if (e < best_e) {
-      best_e = e;
-      best = T;
-    }
+/// \ingroup cgal_wm_registration
+/// Registers a suspect that is only a point set (a point cloud, or a file whose faces could
+/// not be used) onto `original`, as register_suspect() registers a mesh. With no faces, the
+/// suspect's moments are those of its points, each weighing the same; since a point set may
+/// sample the surface evenly or as the original's vertices do, the initial alignments are made
+/// twice, against the original's surface moments and against the moments of its vertices.
+/// The stages after them are register_suspect()'s.
+///
+/// \tparam TriangleMesh a model of `FaceListGraph`
+/// \tparam PointRange a range of CGAL points of any kernel
+/// \param original the reference mesh
+/// \param points the suspect's points
+/// \param np_original optional named parameters of the original and of the algorithm: those of
+///   register_suspect(), with the same defaults
+/// \pre the parameters' preconditions of register_suspect()
+/// \throws Invalid_mesh_error for an empty point set, non-finite coordinates or an original of
+///   zero area
+template <typename TriangleMesh, typename PointRange,
+          typename NamedParametersOriginal = CGAL::parameters::Default_named_parameters>
+Registration_result register_suspect_points(const TriangleMesh& original, const PointRange& points,
+                                            const NamedParametersOriginal& np_original = CGAL::parameters::default_values())
+{
+  using namespace internal;
+  const Registration_settings o = registration_settings(np_original);
+  const auto vpm_original = point_map_of(original, np_original);
+  check_finite_coordinates(original, vpm_original, "the original");
+  std::vector<Eigen::Vector3d> po, ps;
+  std::vector<Face_indices> fo;
+  read_soup(original, vpm_original, po, fo);
+  for (const auto& p : points) {
+    ps.push_back(to_eigen(p));
+    if (!ps.back().allFinite())
+      throw Invalid_mesh_error("cgal_wm: the suspect has a point with a non-finite coordinate");
   }
-
-  // refinement: point-to-plane steps, converged with the ranking trim first, then without the
-  // farthest `final_trim` of the pairs
-  const auto all_used = strided_subset(ps, o.max_points);
-  Icp_stage refine{&all_used, Pairing::nearest_point_and_normal, o.trim, s0, min_motion, o.iterations};
-  unsigned first = 0;
-  best = icp(target, best, refine, e, first);
-  refine.trim = o.final_trim;
-  Registration_result r;
-  r.transform = icp(target, best, refine, e, r.iterations);
-  r.iterations += first;
-  r.residual = std::sqrt(e) / diag;
-  return r;
+  if (po.empty() || ps.empty()) throw Invalid_mesh_error("cgal_wm: cannot register an empty mesh or point set");
+  const Surface_moments mo = surface_moments(po, fo), mv = point_moments(po), ms = point_moments(ps);
+  const double diag = diagonal_of(bbox_of(original, vpm_original));
+  auto scale = [&](const Surface_moments& m) {
+    return std::sqrt(m.covariance.trace() / std::max(ms.covariance.trace(), std::numeric_limits<double>::min()));
+  };
+  const double s0 = scale(mo);
+  std::vector<Similarity> starts = initial_alignments(mo, ms, s0, o.random_rotations);
+  const std::vector<Similarity> by_vertices = initial_alignments(mv, ms, scale(mv), o.random_rotations);
+  starts.insert(starts.end(), by_vertices.begin() + 1, by_vertices.end()); // one identity is enough
+  const Registration_target<TriangleMesh, std::remove_const_t<decltype(vpm_original)>> target(original, vpm_original);
+  return register_points(target, ps, std::move(starts), s0, diag, o);
 }
 
 } // namespace cgal_wm

@@ -159,6 +159,55 @@ auto resample_onto_original(const TriangleMesh& original, const TriangleMesh& su
   return r;
 }
 
+/// \ingroup cgal_wm_resampling
+/// The resampling of a suspect that is only a point set (registered into the original's frame):
+/// with no surface to project onto, an original vertex either takes a point or is missing.
+/// Every original vertex claims its nearest point within `neighborhood_match_fraction` of its
+/// mean edge length (the matching stage of resample_onto_original(), without the
+/// neighbourhood test a point set cannot take); a point claimed twice goes to the closer claim.
+/// The other vertices are missing and keep the original's position. `projected` is 0.
+///
+/// \tparam TriangleMesh a model of `FaceListGraph`
+/// \tparam PointRange a range of points of the original's point type
+/// \param original the mesh whose connectivity the result has
+/// \param points the registered suspect points
+/// \param np_original optional named parameters: `vertex_point_map` and
+///   `neighborhood_match_fraction` as for resample_onto_original()
+/// \throws Invalid_mesh_error for an original the library cannot take, or non-finite coordinates
+template <typename TriangleMesh, typename PointRange,
+          typename NamedParametersOriginal = CGAL::parameters::Default_named_parameters>
+auto match_points_onto_original(const TriangleMesh& original, const PointRange& points,
+                                const NamedParametersOriginal& np_original = CGAL::parameters::default_values())
+{
+  const auto vpm_original = internal::point_map_of(original, np_original);
+  internal::check_input_mesh(original, vpm_original);
+  const internal::Resampling_settings o = internal::resampling_settings(np_original);
+  using Point = typename boost::property_traits<std::remove_const_t<decltype(vpm_original)>>::value_type;
+  const auto vim = internal::make_vertex_indices(original);
+  const std::vector<Point> po = internal::point_vector(original, vpm_original);
+  std::vector<Point> ps;
+  for (const auto& p : points) {
+    ps.push_back(Point(p.x(), p.y(), p.z()));
+    if (!internal::to_eigen(ps.back()).allFinite())
+      throw Invalid_mesh_error("cgal_wm: the suspect has a point with a non-finite coordinate");
+  }
+  Resampling_result<Point> r;
+  r.positions = po;
+  r.missing.assign(po.size(), 1);
+  r.missing_count = po.size();
+  if (ps.empty()) return r;
+  const internal::Vertex_matches m =
+      internal::match_nearest_vertices(po, ps, internal::edge_lengths(original, vim, po), o.neighborhood_match_fraction);
+  for (std::size_t i = 0; i < po.size(); ++i)
+    if (m.claim[i] != internal::no_vertex) {
+      r.positions[i] = ps[m.claim[i]];
+      r.missing[i] = 0;
+      ++r.matched;
+    }
+  r.missing_count = po.size() - r.matched;
+  return r;
+}
+
 } // namespace cgal_wm
 
 #endif // CGAL_WM_RESAMPLING_H

@@ -70,7 +70,12 @@ for m in big.off tiny.off collinear.off identical.off nan.ply huge.off zeroedge.
   refused "embed $m" "$tool" embed "$m" out.off --key k1 --quiet
 done
 # a suspect that is not a mesh is read again as a soup to be repaired: the same checks apply
-for m in huge.off bigface.off biglist.ply; do
+# a point set needs points, and an extent
+printf 'OFF\n0 0 0\n' >no_points.off
+printf 'OFF\n3 0 0\n1 2 3\n1 2 3\n1 2 3\n' >one_point.off
+printf '0 0 0\n1 2\n' >short_line.xyz
+printf '# nothing\n' >empty.xyz
+for m in huge.off bigface.off biglist.ply no_points.off one_point.off short_line.xyz empty.xyz; do
   refused "detect suspect $m" "$tool" detect original.off "$m" --key k1 --record marked.off.wmrec --quiet
 done
 for o in "--strength inf" "--strength 1e308" "--strength 0" "--strength -1" "--rms inf" "--rms nan" "--rms 0" \

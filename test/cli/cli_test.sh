@@ -135,6 +135,18 @@ check "its repair is reported" grep -q '"suspect_repairs":"read as a polygon sou
 check "a resampled suspect gets the surface reading's p-value" grep -q '"surface_p_value":[0-9]' "$work/out"
 check "and its z" grep -q '"surface_z":-\?[0-9]' "$work/out"
 check "a same-connectivity suspect has none" sh -c "! grep -q '\"surface_p_value\":[0-9]' '$work/smoothed.json'"
+# a point cloud (the marked copy's vertices, no faces) is read as a point set and detected
+awk 'NR == 2 { n = $1; print n, 0, 0; next } NR == 1 || NR <= n + 2' "$work/marked.off" > "$work/cloud.off"
+s=$(status_of "$tool" detect "$work/original.off" "$work/cloud.off" --key k1 --record "$work/marked.off.wmrec" --json)
+check "a point-cloud suspect is detected" test "$s" -eq 0
+check "it is reported as a point set" grep -q '"suspect_point_set":true' "$work/out"
+check "its reading is reported" grep -q '"suspect_repairs":"read as a point set of' "$work/out"
+check "a mesh suspect is not a point set" grep -q '"suspect_point_set":false' "$work/smoothed.json"
+awk 'NR > 2 && NR <= n + 2 { print $1, $2, $3 } NR == 2 { n = $1 }' "$work/marked.off" > "$work/cloud.xyz"
+s=$(status_of "$tool" detect "$work/original.off" "$work/cloud.xyz" --key k1 --record "$work/marked.off.wmrec")
+check "an XYZ point cloud is detected" test "$s" -eq 0
+s=$(status_of "$tool" detect "$work/original.off" "$work/cloud.off" --key k1 --record "$work/marked.off.wmrec" --no-resampling)
+check "a point set without resampling is refused (exit 3)" test "$s" -eq 3
 s=$(status_of "$tool" frobnicate)
 check "unknown verb is an error" test "$s" -ge 2
 check "no temporary files left behind" test -z "$(find "$work" -name '.cgal_wm-*')"

@@ -274,11 +274,8 @@ inline void header_counts(const std::string& path, const std::string& ext, std::
   if (ended && wide_counts) check_ply_lists(path, in, size, ascii, big_endian, elements);
 }
 
-// Throws Io_error unless `path` is a readable regular file with a mesh extension, and
-// Invalid_mesh_error if its header announces more than the file can hold (see header_counts;
-// at least 3 bytes a vertex and 4 a face, the smallest binary encodings) or more than 2^32-2
-// vertices or faces.
-inline void check_readable_mesh_file(const std::string& path)
+// Throws Io_error unless `path` is a readable regular file.
+inline void check_readable_file(const std::string& path)
 {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -288,6 +285,17 @@ inline void check_readable_mesh_file(const std::string& path)
   if (!fs::is_regular_file(st)) throw Io_error("cgal_wm: cannot read '" + path + "': not a regular file");
   if (!std::ifstream(path, std::ios::binary))
     throw Io_error("cgal_wm: cannot read '" + path + "': " + errno_text(errno));
+}
+
+// Throws Io_error unless `path` is a readable regular file with a mesh extension, and
+// Invalid_mesh_error if its header announces more than the file can hold (see header_counts;
+// at least 3 bytes a vertex and 4 a face, the smallest binary encodings) or more than 2^32-2
+// vertices or faces.
+inline void check_readable_mesh_file(const std::string& path)
+{
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  check_readable_file(path);
   const std::string ext = file_extension(path);
   if (!is_mesh_extension(ext))
     throw Io_error("cgal_wm: cannot read '" + path + "': unknown extension (" + mesh_extension_hint + ")");

@@ -59,6 +59,19 @@ inline Surface_moments surface_moments(const std::vector<Eigen::Vector3d>& p, co
   return m;
 }
 
+// Centroid and covariance of a point set, every point weighing the same: the moments of a
+// suspect that has no faces.
+inline Surface_moments point_moments(const std::vector<Eigen::Vector3d>& p)
+{
+  Surface_moments m;
+  if (p.empty()) throw Invalid_mesh_error("cgal_wm: cannot register an empty point set");
+  for (const auto& x : p) m.centroid += x;
+  m.centroid /= double(p.size());
+  for (const auto& x : p) m.covariance += (x - m.centroid) * (x - m.centroid).transpose();
+  m.covariance /= double(p.size());
+  return m;
+}
+
 // At most `at_most` of `points`, evenly strided.
 inline std::vector<Eigen::Vector3d> strided_subset(const std::vector<Eigen::Vector3d>& points, std::size_t at_most)
 {

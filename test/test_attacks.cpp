@@ -244,6 +244,12 @@ TEMPLATE_TEST_CASE("subdivision: face counts, midpoint keeps the surface, Loop s
     const auto bm = CGAL::Polygon_mesh_processing::bbox(mid);
     CHECK(bm.xmin() == b0.xmin());
     CHECK(bm.ymax() == b0.ymax());
+    // every old vertex stays where it was, border vertices too (CGAL's linear mask left their
+    // positions uninitialised on head)
+    const auto p0 = points_of(m0), pm = points_of(mid);
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < V; ++i) moved += !(pm[i] == p0[i]);
+    CHECK(moved == 0);
     cgal_wm::subdivide(loop, cgal_wm::Subdivision_scheme::loop);
     CHECK(nf(loop) == 4 * F);
     const auto bl = CGAL::Polygon_mesh_processing::bbox(loop);

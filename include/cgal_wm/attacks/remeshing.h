@@ -35,6 +35,28 @@ enum class Subdivision_scheme {
   loop
 };
 
+namespace internal {
+
+// CGAL's linear (midpoint) mask, keeping border vertices in place: in CGAL 5.5,
+// Linear_mask_3::border_node() sets the new edge point but not the border vertex's point,
+// and PTQ() then skips vertex_node() for that vertex, so its position was left uninitialised.
+template <typename PolygonMesh, typename VertexPointMap>
+class Midpoint_mask : public CGAL::Linear_mask_3<PolygonMesh, VertexPointMap> {
+  using Base = CGAL::Linear_mask_3<PolygonMesh, VertexPointMap>;
+
+public:
+  Midpoint_mask(PolygonMesh* pmesh, VertexPointMap vpm) : Base(pmesh, vpm) {}
+  // `edge` is the edge's halfedge on the mesh side, `vpt` the point of its target
+  template <typename Halfedge, typename Point>
+  void border_node(Halfedge edge, Point& ept, Point& vpt)
+  {
+    this->edge_node(edge, ept);
+    vpt = get(this->vpmap, target(edge, *(this->pmesh)));
+  }
+};
+
+} // namespace internal
+
 /// \ingroup cgal_wm_attacks
 /// Applies `steps` steps of `scheme` to `tm`. One midpoint or Loop step multiplies the face
 /// count by 4, one √3 step by 3 (on a closed mesh). Wang et al.'s benchmark applies one step
@@ -59,7 +81,7 @@ void subdivide(TriangleMesh& tm, Subdivision_scheme scheme, unsigned steps = 1,
   const auto p = CGAL::parameters::number_of_iterations(int(steps)).vertex_point_map(vpm);
   switch (scheme) {
   case Subdivision_scheme::midpoint:
-    SM3::PTQ(tm, CGAL::Linear_mask_3<TriangleMesh, std::remove_const_t<decltype(vpm)>>(&tm, vpm), p);
+    SM3::PTQ(tm, internal::Midpoint_mask<TriangleMesh, std::remove_const_t<decltype(vpm)>>(&tm, vpm), p);
     break;
   case Subdivision_scheme::sqrt3: SM3::Sqrt3_subdivision(tm, p); break;
   case Subdivision_scheme::loop: SM3::Loop_subdivision(tm, p); break;

@@ -39,6 +39,39 @@ std::vector<Point> filtered(const cgal_wm::Mesh_pyramid<K>& pyr, const std::vect
   return out;
 }
 
+// OpenMesh's C1 smoothing (its Jacobi Laplace smoother, uniform weights), written on the
+// halfedge mesh from its definition: u = p - mean of the ring for every vertex, then, for a
+// vertex neither on the border nor next to it, p -= (u - mean of the ring's u) / (4 d) with
+// d = 1 + mean over the ring of 1 / degree.
+void openmesh_c1_smooth(Mesh& m, unsigned iterations)
+{
+  using V = Mesh::Vertex_index;
+  std::vector<char> moves(num_vertices(m), 1);
+  for (V v : m.vertices())
+    if (m.is_border(v, true)) {
+      moves[v] = 0;
+      for (V w : CGAL::vertices_around_target(m.halfedge(v), m)) moves[w] = 0;
+    }
+  auto ring_mean = [&](V v, const std::vector<Eigen::Vector3d>& x) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double n = 0.;
+    for (V w : CGAL::vertices_around_target(m.halfedge(v), m)) sum += x[w], n += 1.;
+    return Eigen::Vector3d(sum / n);
+  };
+  for (unsigned it = 0; it < iterations; ++it) {
+    std::vector<Eigen::Vector3d> p(num_vertices(m)), u(num_vertices(m));
+    for (V v : m.vertices()) p[v] = Eigen::Vector3d(m.point(v).x(), m.point(v).y(), m.point(v).z());
+    for (V v : m.vertices()) u[v] = p[v] - ring_mean(v, p);
+    for (V v : m.vertices()) {
+      if (!moves[v]) continue;
+      double d = 0., n = 0.;
+      for (V w : CGAL::vertices_around_target(m.halfedge(v), m)) d += 1. / double(m.degree(w)), n += 1.;
+      const Eigen::Vector3d q = p[v] - 0.25 * (u[v] - ring_mean(v, u)) / (1. + d / n);
+      m.point(v) = Point(q.x(), q.y(), q.z());
+    }
+  }
+}
+
 // Each coordinate rounded to one of 2^bits levels across the bounding box's extent on its axis.
 std::vector<Point> quantized(const std::vector<Point>& p, int bits)
 {
@@ -211,7 +244,8 @@ TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of th
                                          cgal_wm::Linear_filter{cgal_wm::Linear_filter::taubin, 0.5, -0.53, 5,
                                                                 cgal_wm::Linear_filter::outline},
                                          cgal_wm::Linear_filter{cgal_wm::Linear_filter::laplacian, 0.5, 0., 4,
-                                                                cgal_wm::Linear_filter::fixed}}) {
+                                                                cgal_wm::Linear_filter::fixed},
+                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::bilaplacian, 0.25, 0., 3}}) {
     auto hx = x, hty = y;
     cgal_wm::internal::apply_linear_filter(adj, f, hx, 1);
     cgal_wm::internal::apply_linear_filter(adj, f, hty, 1, true);
@@ -230,6 +264,12 @@ TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of th
   cgal_wm::cotangent_smooth(cot, 0.9, 1);
   CHECK(test::max_distance(filtered(e.pyramid(), positions_of(m), {cgal_wm::Linear_filter::cotangent, 0.9, 0., 1}),
                            positions_of(cot)) < 1e-12 * test::diagonal(m));
+  // the bi-Laplacian filter is OpenMesh's C1 smoothing (head has a border: its ring stays)
+  Mesh c1 = m;
+  openmesh_c1_smooth(c1, 10);
+  const auto bilaplacian = filtered(e.pyramid(), positions_of(m), {cgal_wm::Linear_filter::bilaplacian, 0.25, 0., 10});
+  CHECK(test::max_distance(bilaplacian, positions_of(c1)) < 1e-12 * test::diagonal(m));
+  CHECK(test::max_distance(bilaplacian, positions_of(m)) > 1e-4 * test::diagonal(m));
   // the detector finds the attacker's filter when it is in the family
   const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
   auto obs = cgal_wm::observe_informed(ref, positions_of(smooth));
@@ -307,6 +347,9 @@ TEST_CASE("informed detection is calibrated on unmarked attacked copies (1,000 k
   copies.emplace_back("cotangent 0.9 x 3", positions_of(cot));
   copies.emplace_back("laplacian 0.5 x 10, border fixed",
                       filtered(e.pyramid(), o, {cgal_wm::Linear_filter::laplacian, 0.5, 0., 10, cgal_wm::Linear_filter::fixed}));
+  Mesh c1 = noisy; // OpenMesh's bi-Laplacian of a noised copy
+  openmesh_c1_smooth(c1, 10);
+  copies.emplace_back("noise 0.45%, bi-laplacian x 10", positions_of(c1));
   Mesh marked_noisy = with_positions(m, marked.positions); // the null of a wrong key on a marked copy
   cgal_wm::add_uniform_noise(marked_noisy, 0.002, 12);
   copies.emplace_back("marked, noise 0.2%, other keys", positions_of(marked_noisy));
@@ -353,7 +396,7 @@ TEST_CASE("informed detection finds marks the sign test loses (noise, Laplacian,
 }
 
 TEST_CASE("smoothing with other border rules, at a surface RMS of about 1e-4: cotangent smoothing, Taubin "
-          "with VCG's border, a Laplacian with the border fixed",
+          "with VCG's border, a Laplacian with the border fixed, OpenMesh's bi-Laplacian",
           "[informed][power]")
 {
   using F = cgal_wm::Linear_filter;
@@ -362,8 +405,9 @@ TEST_CASE("smoothing with other border rules, at a surface RMS of about 1e-4: co
     const cgal_wm::Watermark_embedder<K> e(m, budget_options());
     const auto marked = e.embed("owner");
     const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
-    Mesh cot = with_positions(m, marked.positions);
+    Mesh cot = with_positions(m, marked.positions), c1 = with_positions(m, marked.positions);
     cgal_wm::cotangent_smooth(cot, 0.9, 3);
+    openmesh_c1_smooth(c1, 10);
     // the copy and the filter expected (on a mesh without a border, the rules coincide)
     const bool border = name == "head";
     const std::vector<std::pair<std::vector<Point>, F>> copies{
@@ -371,13 +415,15 @@ TEST_CASE("smoothing with other border rules, at a surface RMS of about 1e-4: co
         {filtered(e.pyramid(), marked.positions, F{F::taubin, 0.5, -0.53, 30, F::outline}),
          F{F::taubin, 0.5, -0.53, 30, F::outline}},
         {filtered(e.pyramid(), marked.positions, F{F::laplacian, 0.5, 0., 10, F::fixed}),
-         F{F::laplacian, 0.5, 0., 10, F::fixed}}};
+         F{F::laplacian, 0.5, 0., 10, F::fixed}},
+        {positions_of(c1), F{F::bilaplacian, 0.25, 0., 10}}};
     for (const auto& [p, expected] : copies) {
       const auto r = cgal_wm::detect_informed(ref, p, "owner");
       cgal_wm::Informed_detection_options without; // the family without these filters
       without.cotangent_lambdas.clear();
       without.taubin_outline = false;
       without.fixed_border_lambdas.clear();
+      without.bilaplacian = false;
       const auto before = cgal_wm::detect_informed(ref, p, "owner", nullptr, without);
       INFO(name << ": z " << r.z << " p " << r.p_value << " (" << r.filter.description() << "); without them z "
                 << before.z << " p " << before.p_value << " (" << before.filter.description() << ")");

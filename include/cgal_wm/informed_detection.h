@@ -12,7 +12,7 @@
 /// coarse offsets the embedding's linear model gives for a unit goal (the closed loop's
 /// regularised Gauss-Newton map; a single unit offset for an open-loop record). For a suspect
 /// S in the original's connectivity the detector picks a linear filter H from a small family
-/// (identity, uniform and cotangent Laplacian, Taubin) and a similarity G that bring G(H(O))
+/// (identity, uniform and cotangent Laplacian, Taubin, bi-Laplacian) and a similarity G that bring G(H(O))
 /// closest to S (G undoes what registration did to a shrunk copy). Writing the mark of one
 /// coordinate as `sum_i delta_i B_i` (B_i the response to a unit coarse offset of marked vertex i), it
 /// estimates the offsets from `G^-1(S) - H(O)` by ridge least squares against the filtered
@@ -86,6 +86,11 @@ struct Informed_detection_options {
   /// mean-curvature flow, is close to 0.9). Default `default_cotangent_lambdas`, {0.5, 0.9}.
   std::vector<double> cotangent_lambdas =
       std::vector<double>(std::begin(default_cotangent_lambdas), std::end(default_cotangent_lambdas));
+  /// Also try the damped bi-Laplacian with the border and its 1-ring fixed
+  /// (`Linear_filter::bilaplacian`, OpenMesh's C1 smoothing) with damping
+  /// `bilaplacian_lambda`. Default true.
+  bool bilaplacian = true;
+  double bilaplacian_lambda = 0.25; ///< default 0.25 (OpenMesh's)
   /// Steps tried per family: 1 to `max_steps`. Default 60; 0 keeps the identity only.
   unsigned max_steps = 60;
   /// Fit each filter together with a similarity G (G(H(O)) closest to S), and read the mark
@@ -236,17 +241,21 @@ private:
 
 namespace internal {
 
-// The filters of the family searched (without the identity, which is always tried).
-inline std::vector<Linear_filter> filter_family(const Informed_detection_options& o)
+// The filters of the family searched (without the identity, which is always tried). On a
+// mesh without border (`has_border` false) a member with another border rule is a ring
+// member exactly; it is left out when that ring member is in the family.
+inline std::vector<Linear_filter> filter_family(const Informed_detection_options& o, bool has_border = true)
 {
   std::vector<Linear_filter> families;
   for (double l : o.laplacian_lambdas) families.push_back({Linear_filter::laplacian, l, 0., 1});
   for (double l : o.fixed_border_lambdas)
-    families.push_back({Linear_filter::laplacian, l, 0., 1, Linear_filter::fixed});
+    if (has_border || std::find(o.laplacian_lambdas.begin(), o.laplacian_lambdas.end(), l) == o.laplacian_lambdas.end())
+      families.push_back({Linear_filter::laplacian, l, 0., 1, Linear_filter::fixed});
   if (o.taubin) families.push_back({Linear_filter::taubin, o.taubin_lambda, o.taubin_mu, 1});
-  if (o.taubin && o.taubin_outline)
+  if (has_border && o.taubin && o.taubin_outline)
     families.push_back({Linear_filter::taubin, o.taubin_lambda, o.taubin_mu, 1, Linear_filter::outline});
   for (double l : o.cotangent_lambdas) families.push_back({Linear_filter::cotangent, l, 0., 1});
+  if (o.bilaplacian) families.push_back({Linear_filter::bilaplacian, o.bilaplacian_lambda, 0., 1});
   return families;
 }
 
@@ -345,7 +354,9 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
 /// erased (y_k = 0), as in the sign test.
 ///
 /// Cost: the filter search, (families x `max_steps`) Laplacian steps on 3 channels
-/// (9 x 60 sweeps over the 1-rings by default) and as many O(N) similarity fits; the chosen filter applied to the M marked
+/// (10 x 60 steps by default, 8 x 60 on a mesh without border; a bi-Laplacian step is two
+/// sweeps over the 1-rings) and as many
+/// O(N) similarity fits; the chosen filter applied to the M marked
 /// vertices' responses (M channels) and its transpose to the residual (3); an M x M Gram
 /// matrix (M^2 N) and its factorisation; nothing is synthesised.
 /// \throws Mismatch_error if `suspect` (or `missing`) does not have one entry per vertex.
@@ -356,7 +367,6 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
                                       const Informed_detection_options& o = Informed_detection_options())
 {
   const std::size_t N = ref.vertex_count();
-  const Watermark_record& rec = ref.record();
   if (suspect.size() != N || (missing && missing->size() != N))
     throw Mismatch_error("cgal_wm: the suspect has " + std::to_string(suspect.size()) + " positions (and " +
                          std::to_string(missing ? missing->size() : N) + " missing flags) for " + std::to_string(N) +
@@ -368,7 +378,8 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
     if ((missing && (*missing)[i]) || !std::isfinite(S[3 * i] + S[3 * i + 1] + S[3 * i + 2])) present[i] = 0;
   }
   const internal::Filter_fit fit = internal::choose_filter(ref.adjacency(), ref.original(), S, present,
-                                                           internal::filter_family(o), o.max_steps, o.similarity);
+                                                           internal::filter_family(o, ref.adjacency().has_border), o.max_steps,
+                                                           o.similarity);
   return internal::observe_fitted(ref, S, present, fit);
 }
 

@@ -34,8 +34,11 @@ struct Linear_filter {
   /// Loop subdivision step puts the old vertices, `(1 - l_n) x_i + l_n (mean of the ring)` with
   /// `l_n = 5/8 - (3/8 + cos(2 pi / n) / 4)^2` inside and `3/4 x_i + 1/8 (a + b)` on the border
   /// (a, b the border neighbours); `lambda` 1 and `steps` 1 (the vertex reading,
-  /// observe_matched()).
-  enum Family { identity, laplacian, taubin, cotangent, loop };
+  /// observe_matched()); `bilaplacian`: `steps` damped Jacobi steps of the uniform
+  /// bi-Laplacian, `x_i <- x_i - lambda ((I - A)^2 x)_i / d_i` with A the mean of the 1-ring
+  /// and `d_i = 1 + mean_{j in N(i)} 1 / deg(j)` the diagonal of `(I - A)^2`, the border and
+  /// its 1-ring fixed (OpenMesh's C1 smoothing, whose damping `lambda` is 1/4).
+  enum Family { identity, laplacian, taubin, cotangent, loop, bilaplacian };
   Family family = identity;
   double lambda = 0.;   ///< first (or only) step factor
   double mu = 0.;       ///< Taubin's second, negative, factor
@@ -66,6 +69,7 @@ struct Linear_filter {
                                                                      : ", border fixed";
     if (family == taubin) return "taubin " + num(lambda) + "/" + num(mu) + " x " + std::to_string(steps) + along;
     if (family == loop) return "loop subdivision mask";
+    if (family == bilaplacian) return "bi-laplacian " + num(lambda) + " x " + std::to_string(steps) + ", border ring fixed";
     return (family == laplacian ? "laplacian " : "cotangent ") + num(lambda) + " x " + std::to_string(steps) + along;
   }
 };
@@ -99,6 +103,10 @@ struct Vertex_adjacency {
   Weighted_rows outline;   // uniform weights inside, the border along the outline
   Weighted_rows fixed;     // uniform weights inside, the border fixed
   Weighted_rows loop;      // Loop's mask of the old vertices
+  // 1 / d_i of the bi-Laplacian step (Linear_filter::bilaplacian), 0 where it is fixed: a
+  // border vertex, a neighbour of one, an isolated vertex
+  std::vector<double> bilaplacian_scale;
+  bool has_border = false; // some vertex lies on a border (set with the rows)
   std::size_t size() const { return begin.empty() ? 0 : begin.size() - 1; }
   std::size_t degree(std::size_t i) const { return begin[i + 1] - begin[i]; }
   // The entry of j in row i (j must be a neighbour of i).
@@ -201,6 +209,24 @@ inline void set_weighted_rows(Vertex_adjacency& adj, const std::vector<Face_indi
   adj.outline = weighted_rows(adj, faces, nullptr, outline_border_scale);
   adj.fixed = weighted_rows(adj, faces, nullptr, 0.);
   adj.loop = weighted_rows(adj, faces, nullptr, 0.25); // 3/4 x + 1/8 (a + b) on the border
+  const std::size_t n = adj.size();
+  adj.has_border = false;
+  std::vector<char> fixed(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (adj.degree(i) == 0) {
+      fixed[i] = 1;
+    } else if (adj.fixed.scale[i] == 0.) { // a border vertex: it and its ring stay
+      adj.has_border = true;
+      fixed[i] = 1;
+      for (std::size_t e = adj.begin[i]; e < adj.begin[i + 1]; ++e) fixed[adj.nbr[e]] = 1;
+    }
+  adj.bilaplacian_scale.assign(n, 0.);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (fixed[i]) continue;
+    double d = 0.;
+    for (std::size_t e = adj.begin[i]; e < adj.begin[i + 1]; ++e) d += 1. / double(adj.degree(adj.nbr[e]));
+    adj.bilaplacian_scale[i] = 1. / (1. + d / double(adj.degree(i)));
+  }
   for (std::size_t i = 0; i < adj.size(); ++i)
     if (adj.loop.scale[i] == 1.) { // inside
       const double c = 3. / 8. + std::cos(2. * M_PI / double(adj.degree(i))) / 4.;
@@ -259,13 +285,41 @@ inline void umbrella_step(const Vertex_adjacency& adj, double lambda, std::vecto
   x.swap(tmp);
 }
 
+// One bi-Laplacian step (Linear_filter::bilaplacian) x <- x - lambda P (I - A)^2 x, P the
+// diagonal `adj.bilaplacian_scale`, or with `transposed` its transpose
+// x <- x - lambda (I - A^T)^2 P x. `a`, `b`, `tmp` are scratch.
+inline void bilaplacian_step(const Vertex_adjacency& adj, double lambda, std::vector<double>& x, std::size_t channels,
+                             bool transposed, std::vector<double>& a, std::vector<double>& b, std::vector<double>& tmp)
+{
+  const std::size_t n = adj.size();
+  a = x;
+  if (transposed)
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t c = 0; c < channels; ++c) a[i * channels + c] *= lambda * adj.bilaplacian_scale[i];
+  for (int pass = 0; pass < 2; ++pass) { // a <- (I - A) a, or (I - A^T) a
+    b = a;
+    umbrella_step(adj, 1., b, channels, transposed, tmp); // b = A a (A^T a)
+    for (std::size_t k = 0; k < a.size(); ++k) a[k] -= b[k];
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t c = 0; c < channels; ++c)
+      x[i * channels + c] -= transposed ? a[i * channels + c] : lambda * adj.bilaplacian_scale[i] * a[i * channels + c];
+}
+
 // Applies `f` (or its transpose) to a `channels`-channel signal. A cotangent filter needs
 // `adj.cotangent`, one with the border along the outline or fixed `adj.outline` or
-// `adj.fixed` (weighted_rows()).
+// `adj.fixed`, a bi-Laplacian one `adj.bilaplacian_scale` (set_weighted_rows()).
 inline void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter& f, std::vector<double>& x,
                                 std::size_t channels, bool transposed = false)
 {
   if (f.family == Linear_filter::identity || f.steps == 0) return;
+  if (f.family == Linear_filter::bilaplacian) {
+    if (adj.bilaplacian_scale.size() != adj.size())
+      throw Error("cgal_wm: this filter needs the weighted rows of the original");
+    std::vector<double> a, b, tmp;
+    for (unsigned s = 0; s < f.steps; ++s) bilaplacian_step(adj, f.lambda, x, channels, transposed, a, b, tmp);
+    return;
+  }
   const bool cot = f.family == Linear_filter::cotangent;
   const Weighted_rows* rows = cot                                     ? &adj.cotangent
                               : f.family == Linear_filter::loop    ? &adj.loop

@@ -122,8 +122,12 @@ inline std::string mesh_list(const json& all)
 inline void attack_table(std::ostream& os, const json& all, const std::vector<Case>& cases)
 {
   const auto paper = summarise(all, "paper"), bench = summarise(all, "benchmark");
+  bool bench_messages = false; // a message column for the benchmark protocol only when it carried texts
+  for (const auto& [label, b] : bench) bench_messages = bench_messages || b.messages > 0;
   os << "| attack | registry call | paper: mean corr | min corr | detected | worst p | message: hard | soft | paper's Table 1 | "
-        "benchmark: BER | detected | Cho BER | Wang BER |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "benchmark: BER | detected | "
+     << (bench_messages ? "message | " : "") << "Cho BER | Wang BER |\n|---|---|---|---|---|---|---|---|---|---|---|"
+     << (bench_messages ? "---|" : "") << "---|---|\n";
   for (const auto& c : cases) {
     os << "| " << c.label << " | `" << c.call << "` | ";
     if (paper.count(c.label)) {
@@ -140,15 +144,23 @@ inline void attack_table(std::ostream& os, const json& all, const std::vector<Ca
     if (bench.count(c.label)) {
       const auto& b = bench.at(c.label);
       os << fmt(b.sum_ber / b.n, 2) << " | " << b.detected << "/" << b.n << " | ";
+      if (bench_messages) os << b.messages_read << "/" << b.messages << " | ";
     } else {
-      os << " | | ";
+      os << (bench_messages ? " | | | " : " | | ");
     }
     os << fmt(c.cho_ber, 2) << " | " << fmt(c.wang_ber, 2) << " |\n";
   }
-  os << "\nMessage: the paper protocol's copies carry the longest text their bits hold (10 bytes in 250 bits; the "
-        "distortion table gives each copy's bits); \"hard\" counts the "
-        "copies whose text the Viterbi decoder reads from the sign test's bits (±1, 0 for an erasure), \"soft\" those "
-        "whose text the detection reads (those bits, else the informed detector's weighted values).\n";
+  const std::string text = all.value("message", std::string());
+  if (text.empty())
+    os << "\nMessage: the paper protocol's copies carry the longest text their bits hold (10 bytes in 250 bits; the "
+          "distortion table gives each copy's bits); ";
+  else
+    os << "\nMessage: every copy carries the " << text.size() << "-byte text \"" << text
+       << "\" (the distortion table gives each copy's level, threshold and bits); ";
+  os << "\"hard\" counts the copies whose text the Viterbi decoder reads from the sign test's bits (±1, 0 for an "
+        "erasure), \"soft\" "
+     << (bench_messages ? "(and the benchmark's \"message\") " : "")
+     << "those whose text the detection reads (those bits, else the informed detector's weighted values).\n";
 }
 
 // Achieved informed z against the matched-filter bound of the measured attack (file comment
@@ -198,13 +210,15 @@ inline void false_positive_and_distortion(std::ostream& os, const json& all)
   int unmarked = 0, unmarked_hits = 0, wrong = 0, wrong_hits = 0, wrong_messages = 0, wrong_message_hits = 0;
   double min_unmarked = 1., min_wrong = 1.;
   os << "\nEmbedding distortion (relative to the diagonal; surface RMS and Hausdorff distances each way).\n\n"
-        "| mesh | key | protocol | bits | target RMS | surface RMS o→m | m→o | Hausdorff o→m | m→o | vertex RMS | "
-        "vertex max |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "| mesh | key | protocol | bits | level | T | target RMS | surface RMS o→m | m→o | Hausdorff o→m | m→o | "
+        "vertex RMS | vertex max |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : all["meshes"])
     for (const auto& run : m["runs"]) {
       const auto& d = run["distortion"];
       os << "| " << m["mesh"].get<std::string>() << " | " << run["key"].get<std::string>() << " | "
-         << run["protocol"].get<std::string>() << " | " << d["bits"] << " | " << fmt(d["target_rms"].get<double>())
+         << run["protocol"].get<std::string>() << " | " << d["bits"] << " | " << d.value("level", 0) << " | "
+         << (d.contains("threshold") ? fmt(d["threshold"].get<double>(), 2) : std::string()) << " | "
+         << fmt(d["target_rms"].get<double>())
          << " | " << fmt(d["surface_rms_original_to_marked"].get<double>()) << " | "
          << fmt(d["surface_rms_marked_to_original"].get<double>()) << " | "
          << fmt(d["hausdorff_original_to_marked"].get<double>()) << " | "

@@ -1,8 +1,8 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
 //
 // robustness_table [MESH ...] [--keys K1,K2,...] [--protocols paper,benchmark] [--only L1,L2,...]
-//                  [--no-unmarked] [--statistic sign|informed|combined] [--budget B] [--bits N] [--out PREFIX]
-//                  [--expect FILE] [--write-expected FILE] [--report JSON]
+//                  [--no-unmarked] [--statistic sign|informed|combined] [--budget B] [--bits N]
+//                  [--message TEXT] [--out PREFIX] [--expect FILE] [--write-expected FILE] [--report JSON]
 //
 // The robustness table: for every mesh (default: the six shared test meshes) and key, embed
 // once per protocol, apply every attack of robustness_cases.h, detect through
@@ -18,6 +18,9 @@
 //                       one half.
 // "message read" counts the copies whose text came back: from the sign test's hard bits alone,
 // and from the detection (those, else the informed detector's soft values).
+// --message TEXT: every copy of both protocols carries TEXT instead (the benchmark protocol's
+// bits are then max(--bits, the text's coded bits)), so that the table shows how a text of
+// that length survives each attack at each protocol's distortion.
 // Every attacked copy also gets the matched-filter bound of its measured attack: the z-score
 // of a detector that knows the mark's displacement field D (marked - original) exactly and
 // takes the attack's residual R (aligned suspect - marked copy, over the vertices present) as
@@ -66,8 +69,8 @@ namespace {
 
 const char* const usage_line =
     "usage: robustness_table [MESH ...] [--keys K1,K2] [--protocols paper,benchmark] [--only L1,L2] [--no-unmarked]\n"
-    "                        [--statistic sign|informed|combined] [--budget B] [--bits N] [--out PREFIX]\n"
-    "                        [--expect FILE] [--write-expected FILE] [--report JSON]\n";
+    "                        [--statistic sign|informed|combined] [--budget B] [--bits N] [--message TEXT]\n"
+    "                        [--out PREFIX] [--expect FILE] [--write-expected FILE] [--report JSON]\n";
 
 constexpr double default_benchmark_budget = 2e-4; // of the diagonal, larger one-sided surface RMS
 const std::string table_message = "cgal_wm 26"; // 10 bytes: message_capacity(250)
@@ -78,6 +81,7 @@ struct Options {
   cgal_wm::Detection_statistic statistic = cgal_wm::defaults::statistic;
   double budget = default_benchmark_budget;
   std::size_t bits = 64; // of the benchmark protocol
+  std::string message;   // --message: the text of every copy; empty: the default texts
   std::string out = "robustness", expect, write_expected, report;
 };
 
@@ -101,16 +105,17 @@ struct Marked {
   json distortion;
 };
 
-// Embeds `key` into `original` with `o`; with `with_message`, the longest prefix of
-// table_message that the bits which fit hold (learnt from a plain embedding with the same
-// pyramid; no text when not even one byte fits). The detector shares the embedder's pyramid.
+// Embeds `key` into `original` with `o`: the text `text` when it is not empty; else, with
+// `with_message`, the longest prefix of table_message that the bits which fit hold (learnt
+// from a plain embedding with the same pyramid; no text when not even one byte fits); else
+// random bits. The detector shares the embedder's pyramid.
 Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedding_options& o,
-             cgal_wm::Detection_statistic statistic, bool with_message = false)
+             cgal_wm::Detection_statistic statistic, bool with_message = false, const std::string& text = "")
 {
   const cgal_wm::Watermark_embedder<K> embedder(original, o);
-  auto r = embedder.embed(key);
-  std::string message;
-  if (with_message) {
+  std::string message = text;
+  auto r = message.empty() ? embedder.embed(key) : embedder.embed_message(key, message);
+  if (message.empty() && with_message) {
     message = table_message.substr(0, std::min(table_message.size(), cgal_wm::message_capacity(r.record.bits)));
     if (!message.empty()) r = embedder.embed_message(key, message);
   }
@@ -124,7 +129,7 @@ Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedd
   m.detector = std::make_unique<cgal_wm::Watermark_detector<K>>(embedder, r.record);
   m.detector->set_statistic(statistic);
   const auto d = robustness::one_sided_distances(original, m.mesh);
-  m.distortion = {{"bits", r.record.bits},          {"level", r.record.level},
+  m.distortion = {{"bits", r.record.bits},          {"level", r.record.level}, {"threshold", r.record.threshold},
                   {"target_rms", o.target_rms},     {"surface_rms_original_to_marked", d.rms_ab},
                   {"surface_rms_marked_to_original", d.rms_ba}, {"hausdorff_original_to_marked", d.max_ab},
                   {"hausdorff_marked_to_original", d.max_ba},   {"vertex_rms", r.record.rms},
@@ -137,14 +142,14 @@ Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedd
 // surface RMS, at most 6 embeddings) until the larger one-sided surface RMS is within
 // [0.9, 1] of `budget`.
 Marked embed_benchmark(const Mesh& original, const std::string& key, cgal_wm::Detection_statistic statistic,
-                       double budget, std::size_t bits)
+                       double budget, std::size_t bits, const std::string& text)
 {
   cgal_wm::Embedding_options o;
   o.bits = bits;
   o.target_rms = budget;
   Marked best;
   for (int round = 0; round < 6; ++round) {
-    Marked m = embed(original, key, o, statistic);
+    Marked m = embed(original, key, o, statistic, false, text);
     const double s = std::max(m.distortion["surface_rms_original_to_marked"].get<double>(),
                               m.distortion["surface_rms_marked_to_original"].get<double>());
     m.distortion["search_rounds"] = round + 1;
@@ -253,8 +258,8 @@ json run_mesh(const std::string& path, const Options& opt, const std::vector<rob
       std::cerr << "robustness_table: " << name << ", " << key << ", " << protocol << " protocol\n";
       const auto t0 = std::chrono::steady_clock::now();
       const Marked m = protocol == "paper"
-                           ? embed(original, key, cgal_wm::Embedding_options(), opt.statistic, true)
-                           : embed_benchmark(original, key, opt.statistic, opt.budget, opt.bits);
+                           ? embed(original, key, cgal_wm::Embedding_options(), opt.statistic, true, opt.message)
+                           : embed_benchmark(original, key, opt.statistic, opt.budget, opt.bits, opt.message);
       json run{{"key", key}, {"protocol", protocol}, {"distortion", m.distortion}, {"attacks", json::array()}};
       for (const auto& c : cases) run["attacks"].push_back(run_case(original, m, key, c, seed));
       if (protocol == "paper" && opt.unmarked) {
@@ -282,6 +287,13 @@ bool parse_options(int argc, char** argv, Options& o)
     else if (a == "--write-expected" && has_value) o.write_expected = argv[++i];
     else if (a == "--report" && has_value) o.report = argv[++i];
     else if (a == "--no-unmarked") o.unmarked = false;
+    else if (a == "--message" && has_value) {
+      o.message = argv[++i];
+      if (o.message.empty() || o.message.size() > 255) {
+        std::cerr << "robustness_table: --message takes a text of 1 to 255 bytes\n" << usage_line;
+        return false;
+      }
+    }
     else if (a == "--bits" && has_value) {
       if (!bench::parse_positive(argv[++i], o.bits)) {
         std::cerr << "robustness_table: --bits takes a positive integer\n" << usage_line;
@@ -332,7 +344,8 @@ int main(int argc, char** argv)
   try {
     json all{{"keys", opt.keys},       {"protocols", opt.protocols},
              {"statistic", cgal_wm::statistic_name(opt.statistic)},
-             {"benchmark_budget", opt.budget}, {"benchmark_bits", opt.bits}, {"meshes", json::array()}};
+             {"benchmark_budget", opt.budget}, {"benchmark_bits", opt.bits}, {"message", opt.message},
+             {"meshes", json::array()}};
     if (opt.report.empty()) {
       const auto t0 = std::chrono::steady_clock::now();
       for (const auto& path : opt.meshes) all["meshes"].push_back(run_mesh(path, opt, cases));

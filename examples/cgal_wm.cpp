@@ -340,6 +340,7 @@ int cmd_embed(const std::vector<std::string>& args)
     j["requested_bits"] = r.requested_bits;
     j["marked_vertices"] = r.marked.size();
     j["coarse_vertices"] = r.level;
+    j["threshold"] = r.threshold;
     j["vertices"] = r.vertices;
     j["loop"] = r.closed_loop ? "closed" : "open";
     j["message_bytes"] = r.message_bytes;
@@ -353,8 +354,8 @@ int cmd_embed(const std::vector<std::string>& args)
   } else {
     std::cout << "embedded " << r.bits << " of " << r.requested_bits << " bits"
               << (r.message_bytes ? " (a " + std::to_string(r.message_bytes) + "-byte message)" : std::string())
-              << " in " << r.marked.size() << " vertices of level " << r.level << " (" << (r.closed_loop ? "closed" : "open")
-              << " loop)\n"
+              << " in " << r.marked.size() << " vertices of level " << r.level << " at threshold " << r.threshold << " ("
+              << (r.closed_loop ? "closed" : "open") << " loop)\n"
               << "distortion: surface RMS " << dist.rms << ", max " << dist.max << ", vertex RMS " << r.rms
               << " of the bounding-box diagonal\n"
               << "wrote " << output << " and " << record_path << " in " << clock.seconds() << " s\n";

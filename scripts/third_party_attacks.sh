@@ -5,26 +5,31 @@
 # part of the tests: it needs Debian's `meshlab`, `xvfb`, `xauth` and `libopenmesh-apps`
 # packages (installed when missing, as root or with sudo).
 #
-#   bash scripts/third_party_attacks.sh [--keys N] [--embed "OPTIONS"] [--out DIR] [--attacks A,B,...] MESH...
+#   bash scripts/third_party_attacks.sh [--keys N] [--embed "OPTIONS"] [--message TEXT] [--out DIR]
+#        [--attacks A,B,...] MESH...
 #
 # Prints one JSON line per (mesh, key, attack) and a markdown summary at the end; the copies
-# stay in DIR (default third_party_output/).
+# stay in DIR (default third_party_output/). With --message every copy carries TEXT, and the
+# summary also counts the copies whose text was read back.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 source scripts/common.sh
 
-keys=2 embed_opts="" out=third_party_output only="" meshes=()
+keys=2 embed_opts="" message="" out=third_party_output only="" meshes=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --keys) keys="$2"; shift 2 ;;
     --embed) embed_opts="$2"; shift 2 ;;
+    --message) message="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --attacks) only="$2"; shift 2 ;; # a comma-separated subset of the attacks below
     -*) echo "third_party_attacks.sh: unknown option $1" >&2; exit 2 ;;
     *) meshes+=("$1"); shift ;;
   esac
 done
-[[ ${#meshes[@]} -gt 0 ]] || { echo "usage: third_party_attacks.sh [--keys N] [--embed OPTS] [--out DIR] [--attacks A,B,...] MESH..." >&2; exit 2; }
+[[ ${#meshes[@]} -gt 0 ]] || { echo "usage: third_party_attacks.sh [--keys N] [--embed OPTS] [--message TEXT] [--out DIR] [--attacks A,B,...] MESH..." >&2; exit 2; }
+message_opt=()
+[[ -z $message ]] || message_opt=(--message "$message")
 
 if [[ "${CGAL_WM_SKIP_PACKAGES:-0}" != 1 ]]; then
   CGAL_WM_REQUIRED_PACKAGES+=(meshlab xvfb xauth libopenmesh-apps)
@@ -116,7 +121,7 @@ for mesh in "${meshes[@]}"; do
     key="third-party-$k"
     marked="$out/$base.k$k.off"
     # shellcheck disable=SC2086
-    "$cli" embed "$mesh" "$marked" --key "$key" --json --quiet $embed_opts > "$out/$base.k$k.embed.json"
+    "$cli" embed "$mesh" "$marked" --key "$key" --json --quiet "${message_opt[@]}" $embed_opts > "$out/$base.k$k.embed.json"
     for a in "${attacks[@]}"; do
       copy="$out/$base.k$k.$a.ply"
       status=ok
@@ -128,13 +133,15 @@ for mesh in "${meshes[@]}"; do
         "$cli" detect "$mesh" "$copy" --key "$key" --record "$marked.wmrec" --json --quiet > "$det" 2> "$det.err" || rc=$?
         [[ $rc -le 1 ]] || status="detect_error: $(head -c 200 "$det.err")"
       fi
-      python3 - "$base" "$k" "$a" "$status" "$det" >> "$results" <<'PY'
+      python3 - "$base" "$k" "$a" "$status" "$det" "$message" >> "$results" <<'PY'
 import json, sys
-base, k, a, status, det = sys.argv[1:6]
+base, k, a, status, det, message = sys.argv[1:7]
 row = {"mesh": base, "key": int(k), "attack": a, "status": status}
 if status == "ok":
     d = json.load(open(det))
     row.update({x: d.get(x) for x in ("detected", "correlation", "p_value", "bits", "erased")})
+    if message:
+        row["message_read"] = d.get("message") == message
 print(json.dumps(row))
 PY
       tail -1 "$results"
@@ -147,12 +154,15 @@ import json, sys, collections
 rows = [json.loads(l) for l in open(sys.argv[1])]
 by = collections.defaultdict(list)
 for r in rows: by[r["attack"]].append(r)
-print("\n| attack (om_: OpenMesh, else MeshLab) | detected (p ≤ 1e-6) | mean correlation | worst p |\n|---|---|---|---|")
+with_message = any("message_read" in r for r in rows)
+print("\n| attack (om_: OpenMesh, else MeshLab) | detected (p ≤ 1e-6) | mean correlation | worst p |"
+      + (" message read |\n|---|---|---|---|---|" if with_message else "\n|---|---|---|---|"))
 for a, rs in by.items():
     ok = [r for r in rs if r["status"] == "ok"]
     det = sum(1 for r in ok if r["detected"])
     mc = sum(r["correlation"] for r in ok) / len(ok) if ok else float("nan")
     wp = max((r["p_value"] for r in ok), default=float("nan"))
     err = len(rs) - len(ok)
-    print(f"| {a} | {det}/{len(rs)}{' (' + str(err) + ' errors)' if err else ''} | {mc:.3f} | {wp:.2g} |")
+    read = f" {sum(1 for r in ok if r.get('message_read'))}/{len(rs)} |" if with_message else ""
+    print(f"| {a} | {det}/{len(rs)}{' (' + str(err) + ' errors)' if err else ''} | {mc:.3f} | {wp:.2g} |{read}")
 PY

@@ -3,11 +3,13 @@
 
 #include "test_util.h"
 
+#include <cgal_wm/attacks.h>
 #include <cgal_wm/detection.h>
 #include <cgal_wm/embedding.h>
 #include <cgal_wm/metrics.h>
 
 #include <atomic>
+#include <sstream>
 #include <set>
 #include <thread>
 
@@ -93,6 +95,72 @@ TEST_CASE("bad options and meshes too small are refused with clear errors", "[em
   o.threshold = 10.; // no vertex has edges ten times the model's size
   CHECK_THROWS_WITH(cgal_wm::Watermark_embedder<K>(m, o).embed("k"), Catch::Contains("lower the threshold"));
   CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(m).embed_message("k", std::string(200, 'x')), cgal_wm::Message_error);
+}
+
+TEST_CASE("a message too long for the threshold lowers it and then takes a finer level", "[embedding][payload]")
+{
+  const std::string text = "(c) 2026 ACME Model Shop, ltd.  "; // 32 bytes: 588 coded bits
+  REQUIRE(text.size() == 32);
+  const std::size_t need = cgal_wm::message_coded_bits(text.size());
+  // elephant, 2,775 vertices: at T = 0.03 its ladder carries about 195 bits, and no threshold
+  // gives 588 on the ladder's top (N / 4): the message goes to a finer level at T = 0
+  const Mesh m = test::load("elephant");
+  const std::size_t N = num_vertices(m);
+  const cgal_wm::Watermark_embedder<K> e(m);
+  const auto plain = e.embed("shop key");
+  REQUIRE(plain.record.bits < need);
+  const auto r = e.embed_message("shop key", text);
+  INFO("level " << r.record.level << ", T " << r.record.threshold << ", " << r.record.bits << " bits, rms "
+                << r.record.rms);
+  CHECK(r.record.bits >= need);
+  CHECK(r.record.message_bytes == text.size());
+  CHECK(r.record.threshold < cgal_wm::defaults::threshold);
+  CHECK(r.record.level > e.levels().front());
+  CHECK(r.record.level <= N / cgal_wm::defaults::message_top_divisor);
+  for (const auto& mv : r.record.marked) CHECK(mv.min_edge > r.record.threshold * r.record.largest_side);
+  CHECK(r.unattacked_correlation >= 0.99);
+  // the record round-trips with the threshold used, and detection reads the text
+  cgal_wm::Watermark_record signed_record = r.record;
+  cgal_wm::sign_record(signed_record, "shop key");
+  std::stringstream text_record;
+  cgal_wm::write_record(text_record, signed_record);
+  const auto back = cgal_wm::read_record(text_record);
+  CHECK(cgal_wm::authenticate_record(back, "shop key") == cgal_wm::Record_authentication::authentic);
+  CHECK(back.threshold == r.record.threshold);
+  CHECK(back.level == r.record.level);
+  const cgal_wm::Watermark_detector<K> det(m, back);
+  const auto d = det.detect(r.positions, "shop key");
+  CHECK(d.detected);
+  CHECK(d.message_valid);
+  CHECK(d.message == text);
+  // and through a reorder and a similarity
+  Mesh moved = cgal_wm::reorder_vertices(with_positions(m, r.positions), 5);
+  cgal_wm::apply_similarity(moved, cgal_wm::random_similarity(6));
+  const auto dm = det.detect_copy(m, moved, "shop key");
+  CHECK(dm.detected);
+  CHECK(dm.message == text);
+
+  // fandisk, 6,475 vertices: a lower threshold on the ladder is enough
+  const Mesh f = test::load("fandisk");
+  const cgal_wm::Watermark_embedder<K> ef(f);
+  const auto rf = ef.embed_message("shop key", text);
+  CHECK(rf.record.bits >= need);
+  CHECK(rf.record.threshold < cgal_wm::defaults::threshold);
+  CHECK(rf.record.threshold > 0.);
+  CHECK(std::count(ef.levels().begin(), ef.levels().end(), rf.record.level) == 1);
+
+  // a message that fits at T keeps T and the ladder's level
+  const auto short_text = ef.embed_message("shop key", "(c) ACME");
+  CHECK(short_text.record.threshold == cgal_wm::defaults::threshold);
+  CHECK(std::count(ef.levels().begin(), ef.levels().end(), short_text.record.level) == 1);
+
+  // at a fixed level only the threshold moves, and what does not fit anywhere is refused
+  cgal_wm::Embedding_options fixed;
+  fixed.coarse_vertices = N / 4;
+  CHECK_THROWS_WITH(cgal_wm::Watermark_embedder<K>(m, fixed).embed_message("shop key", text),
+                    Catch::Contains("the message needs 588 watermark bits") && Catch::Contains("threshold 0.0"));
+  const Mesh h = test::load("head");
+  CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(h).embed_message("k", std::string(200, 'x')), cgal_wm::Message_error);
 }
 
 TEST_CASE("embed_watermark marks the mesh in place, or into an output map, as the embedder does",

@@ -62,6 +62,14 @@ constexpr std::size_t ladder_min_vertices = 16;
 constexpr double ladder_ratio = 0.8;
 /// @}
 
+/// \name A text message that does not fit (Watermark_embedder::embed_message())
+/// @{
+/// The threshold T is halved at most this many times, then set to 0 ...
+constexpr int message_threshold_halvings = 3;
+/// ... and then levels finer than the ladder's top are tried, up to N / `message_top_divisor`.
+constexpr std::size_t message_top_divisor = 2;
+/// @}
+
 /// \name Closed loop (docs/algorithm.md §4)
 /// @{
 /// Vertices whose own coarse response is below this fraction of the median are replaced.

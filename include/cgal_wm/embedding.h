@@ -32,6 +32,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -107,14 +108,20 @@ public:
 
   /// Embeds the text `message` (UTF-8, 1 to 255 bytes) protected by a CRC-32 and a
   /// convolutional code (see payload.h); uses `max(options().bits, message_coded_bits())`
-  /// watermark bits when they fit, repeating the code to fill them.
+  /// watermark bits when they fit, repeating the code to fill them. The level is chosen as by
+  /// embed(); when the coded bits do not fit on any level at `options().threshold`, the
+  /// threshold is lowered (halved up to `defaults::message_threshold_halvings` times, then 0)
+  /// and then, when the level is searched, levels finer than the ladder's top are tried, up to
+  /// N / `defaults::message_top_divisor` vertices (docs/algorithm.md §4). The record states the
+  /// level and threshold used. Messages that fit at `options().threshold` are embedded exactly
+  /// as before this rule.
   /// \throws Message_error if the message does not fit into the bits this mesh can carry.
   Embedding_result<Kernel> embed_message(const std::string& key, const std::string& message) const
   {
     if (message.empty() || message.size() > 255) throw Message_error("cgal_wm: a message must have 1 to 255 bytes");
     const std::size_t need = message_coded_bits(message.size());
     const std::size_t requested = std::max(options_.bits, need);
-    auto choice = choose_level(key, requested);
+    auto choice = choose_message_level(key, requested, need);
     double budget = 0.;
     if (options_.closed_loop && choice.fitting_bits >= need) {
       if (options_.target_rms <= 0.) budget = paper_rms(choice, encode_message(message, key, choice.fitting_bits));
@@ -122,9 +129,10 @@ public:
     }
     if (choice.fitting_bits < need)
       throw Message_error("cgal_wm: the message needs " + std::to_string(need) + " watermark bits but this mesh carries " +
-                          std::to_string(choice.fitting_bits) + " at threshold " + std::to_string(options_.threshold) +
-                          " (at most " + std::to_string(message_capacity(choice.fitting_bits)) +
-                          " bytes); shorten it or lower the threshold");
+                          std::to_string(choice.fitting_bits) + " (at most " +
+                          std::to_string(message_capacity(choice.fitting_bits)) + " bytes) at threshold " +
+                          std::to_string(choice.threshold) + " on a level of " +
+                          std::to_string(choice.level ? choice.level->vertex_count() : 0) + " vertices; shorten it");
     return embed_bits(encode_message(message, key, choice.fitting_bits), choice, requested, message, budget);
   }
 
@@ -146,29 +154,71 @@ public:
 private:
   struct Choice : Vertex_selection {
     const Watermark_level<Kernel>* level = nullptr;
+    double threshold = 0.; // T of the selection, in units of the largest side
   };
 
-  Choice select(const Watermark_level<Kernel>& L, const std::string& key, std::size_t bits,
+  Choice select(const Watermark_level<Kernel>& L, const std::string& key, std::size_t bits, double threshold,
                 const std::vector<char>* banned = nullptr) const
   {
     Choice c;
     static_cast<Vertex_selection&>(c) =
-        select_marked_vertices(L, key, bits, options_.threshold * original_->largest_side(), banned);
+        select_marked_vertices(L, key, bits, threshold * original_->largest_side(), banned);
     c.level = &L;
+    c.threshold = threshold;
     return c;
+  }
+
+  // The selection of `bits` bits at threshold `t` on the first of `levels` where all fit, else
+  // on the one where most fit (the first of those).
+  Choice best_level(const std::vector<std::size_t>& levels, const std::string& key, std::size_t bits, double t) const
+  {
+    Choice best;
+    for (std::size_t n : levels) {
+      Choice c = select(original_->level(n), key, bits, t);
+      if (c.fitting_bits > best.fitting_bits) best = std::move(c);
+      if (best.fitting_bits == bits) break;
+    }
+    return best;
   }
 
   Choice choose_level(const std::string& key, std::size_t bits) const
   {
-    Choice best;
-    for (std::size_t n : ladder_) {
-      Choice c = select(original_->level(n), key, bits);
-      if (c.fitting_bits > best.fitting_bits) best = std::move(c);
-      if (best.fitting_bits == bits) break;
-    }
+    Choice best = best_level(ladder_, key, bits, options_.threshold);
     if (best.fitting_bits == 0)
       throw Invalid_mesh_error("cgal_wm: no coarse vertex has all its edges longer than the threshold " +
                                std::to_string(options_.threshold) + " x the largest side; lower the threshold");
+    return best;
+  }
+
+  // A message needs all its `need` coded bits. When they do not fit on the ladder at T, the
+  // threshold is halved up to `defaults::message_threshold_halvings` times, then 0; when they
+  // still do not fit and the level is searched, the levels finer than the ladder's top, up to
+  // N / `defaults::message_top_divisor`, are tried at threshold 0, coarsest first. Returns the
+  // first choice that fits, else the one where most bits fit.
+  Choice choose_message_level(const std::string& key, std::size_t requested, std::size_t need) const
+  {
+    Choice best = best_level(ladder_, key, requested, options_.threshold);
+    std::vector<double> lower;
+    for (int k = 1; k <= defaults::message_threshold_halvings; ++k) lower.push_back(std::ldexp(options_.threshold, -k));
+    lower.push_back(0.);
+    for (double t : lower) {
+      if (best.fitting_bits >= need || options_.threshold == 0.) break;
+      Choice c = best_level(ladder_, key, requested, t);
+      if (c.fitting_bits > best.fitting_bits) best = std::move(c);
+    }
+    if (best.fitting_bits < need && options_.coarse_vertices == 0) {
+      std::vector<std::size_t> finer;
+      const double top = double(pyramid().fine_vertex_count()) / double(defaults::message_top_divisor);
+      for (double r = double(ladder_.front()) / defaults::ladder_ratio; r <= top; r /= defaults::ladder_ratio)
+        finer.push_back(std::size_t(r));
+      for (std::size_t n : finer) {
+        if (best.fitting_bits >= need) break;
+        Choice c = select(original_->level(n), key, requested, 0.);
+        if (c.fitting_bits > best.fitting_bits) best = std::move(c);
+      }
+    }
+    if (best.fitting_bits == 0)
+      throw Message_error("cgal_wm: no coarse vertex can carry a bit of the message on this mesh");
     return best;
   }
 
@@ -184,7 +234,7 @@ private:
       const auto weak = weak_responders(own);
       if (weak.empty()) return;
       for (std::size_t j : weak) banned[c.marked[j].vertex] = 1;
-      c = select(*c.level, key, bits, &banned);
+      c = select(*c.level, key, bits, c.threshold, &banned);
     }
   }
 
@@ -264,7 +314,7 @@ private:
     r.level = choice.level->vertex_count();
     r.closed_loop = options_.closed_loop;
     r.strength = options_.strength;
-    r.threshold = options_.threshold;
+    r.threshold = choice.threshold;
     r.bits = choice.fitting_bits;
     r.requested_bits = requested;
     r.message_bytes = message.size();

@@ -40,7 +40,9 @@
 /// character takes one byte, "©" takes two, so "(c) 2026 ACME" (13 bytes) needs 284 bits and
 /// "© 2026 ACME" (12 bytes) needs 268. Bits beyond the minimum are not wasted: they become
 /// repeated copies, which is what makes the code survive high error rates (the code alone,
-/// at exactly the minimum length, is meant for a few percent of wrong signs).
+/// at exactly the minimum length, is meant for a few percent of wrong signs). How many bits a
+/// mesh carries is the embedder's business: `Watermark_embedder::embed_message()` lowers the
+/// threshold and refines the level until a text's coded bits fit.
 
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/random.h>

@@ -13,7 +13,7 @@ orig_sum="$(cksum <"$work/original.off")"
 # embed, then detect with the right and the wrong key
 s=$(status_of "$tool" embed "$work/original.off" "$work/marked.off" --key k1 --json --quiet)
 check "embed exits 0" test "$s" -eq 0
-for k in bits requested_bits marked_vertices coarse_vertices rms max seconds; do
+for k in bits requested_bits marked_vertices coarse_vertices threshold rms max seconds; do
   check "embed --json has \"$k\"" grep -q "\"$k\":" "$work/out"
 done
 check "record written next to the output" test -s "$work/marked.off.wmrec"
@@ -37,6 +37,17 @@ check "embed --message exits 0" test "$s" -eq 0
 s=$(status_of "$tool" detect "$work/original.off" "$work/msg.off" --key k2 --record "$work/msg.rec" --json)
 check "message detected" test "$s" -eq 0
 check "message read back" grep -q '"message":"(c) ACME"' "$work/out"
+# a text longer than T = 0.03 allows on this model: the threshold is lowered, and said
+long_text="(c) 2026 ACME Models, ltd."
+s=$(status_of "$tool" embed "$work/original.off" "$work/long.off" --key k2 --message "$long_text" --json --quiet)
+check "a long message is embedded" test "$s" -eq 0
+check "at a threshold below 0.03" python3 -c 'import json,sys; sys.exit(0 if json.load(open(sys.argv[1]))["threshold"] < 0.03 else 1)' "$work/out"
+s=$(status_of "$tool" detect "$work/original.off" "$work/long.off" --key k2 --record "$work/long.off.wmrec" --json)
+check "the long message is read back" grep -qF "\"message\":\"$long_text\"" "$work/out"
+s=$(status_of "$tool" embed "$work/original.off" "$work/toolong.off" --key k2 --message "$(printf 'x%.0s' {1..200})")
+check "a message no level can carry is refused" test "$s" -eq 3
+check "saying how much fits" grep -q "at most [0-9]* bytes" "$work/err"
+check "and writing nothing" test ! -e "$work/toolong.off"
 
 # refusals and errors: status >= 2, exactly one line on stderr, inputs untouched
 s=$(status_of "$tool" embed "$work/original.off" "$work/original.off" --key k1)

@@ -102,6 +102,27 @@ cgal_wm::Embedding_options budget_options()
   return opt;
 }
 
+// head marked for "owner" at budget_options(), its informed reference, and the alignment of
+// an attacked copy of other connectivity (which must be resampled).
+struct Marked_head {
+  Mesh m = test::load("head");
+  cgal_wm::Watermark_embedder<K> e{m, budget_options()};
+  cgal_wm::Embedding_result<K> marked = e.embed("owner");
+  cgal_wm::Informed_reference<K> ref{e.pyramid(), marked.record};
+  double diagonal = marked.record.diagonal;
+
+  // `copy` after `attack`, aligned onto the original
+  template <typename Attack>
+  cgal_wm::Copy_alignment<Point> aligned(Mesh copy, Attack attack) const
+  {
+    attack(copy);
+    auto a = cgal_wm::align_copy(e.pyramid(), m, copy, diagonal);
+    REQUIRE(a.resampled);
+    REQUIRE(a.suspect_points.size() == std::size_t(vertices(copy).size()));
+    return a;
+  }
+};
+
 // The null on one observation: 1,000 random keys; the rate of p <= 0.01 and the smallest p.
 struct Null_run {
   double rate_below_001 = 0.;
@@ -281,6 +302,7 @@ TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of th
   const auto taubin = filtered(e.pyramid(), positions_of(m), {cgal_wm::Linear_filter::taubin, 0.5, -0.53, 30});
   obs = cgal_wm::observe_informed(ref, taubin);
   CHECK(obs.filter.description() == "taubin 0.5/-0.53 x 30");
+  INFO("residual " << obs.residual_rms);
   CHECK(obs.residual_rms < 1e-12);
   CHECK(cgal_wm::observe_informed(ref, marked.positions).filter.description() == "identity");
   // bad input
@@ -479,17 +501,13 @@ TEST_CASE("the surface reading: calibrated on copies of other connectivity, exac
           "and it reads a remeshed copy the resampled positions lose",
           "[informed][surface]")
 {
-  const Mesh m = test::load("head");
-  const cgal_wm::Watermark_embedder<K> e(m, budget_options());
-  const auto marked = e.embed("owner");
-  const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
-  const double diagonal = marked.record.diagonal;
-  auto suspect_points = [&](const Mesh& copy) {
-    const auto a = cgal_wm::align_copy(e.pyramid(), m, copy, diagonal);
-    REQUIRE(a.resampled);
-    REQUIRE(a.suspect_points.size() == std::size_t(vertices(copy).size()));
-    return a.suspect_points;
-  };
+  const Marked_head h;
+  const Mesh& m = h.m;
+  const auto& e = h.e;
+  const auto& marked = h.marked;
+  const auto& ref = h.ref;
+  const double diagonal = h.diagonal;
+  auto suspect_points = [&](const Mesh& copy) { return h.aligned(copy, [](Mesh&) {}).suspect_points; };
 
   SECTION("the marked copy's own vertices: every sign, in any order")
   {
@@ -570,18 +588,13 @@ TEST_CASE("the vertex reading: a Loop-subdivided copy read through Loop's mask, 
           "when it explains the copy better",
           "[informed][matched]")
 {
-  const Mesh m = test::load("head");
-  const cgal_wm::Watermark_embedder<K> e(m, budget_options());
-  const auto marked = e.embed("owner");
-  const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
+  const Marked_head h;
+  const Mesh& m = h.m;
+  const auto& e = h.e;
+  const auto& marked = h.marked;
+  const auto& ref = h.ref;
   const cgal_wm::Watermark_detector<K> det(e, marked.record);
-  const double diagonal = marked.record.diagonal;
-  auto aligned = [&](Mesh c, auto attack) {
-    attack(c);
-    auto a = cgal_wm::align_copy(e.pyramid(), m, c, diagonal);
-    REQUIRE(a.resampled);
-    return a;
-  };
+  auto aligned = [&](const Mesh& c, auto attack) { return h.aligned(c, attack); };
   auto loop = [](Mesh& c) { cgal_wm::subdivide(c, cgal_wm::Subdivision_scheme::loop); };
   auto remesh = [](Mesh& c) { cgal_wm::remesh_isotropically(c); };
 

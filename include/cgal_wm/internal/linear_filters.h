@@ -257,32 +257,67 @@ inline void weighted_step(const Vertex_adjacency& adj, const Weighted_rows& r, d
   x.swap(tmp);
 }
 
+// umbrella_step() on `C` channels (0: `channels` at run time, else C == channels).
+template <std::size_t C>
+void umbrella_step_channels(const Vertex_adjacency& adj, double lambda, std::vector<double>& x, std::size_t channels,
+                            bool transposed, std::vector<double>& tmp)
+{
+  const std::size_t n = adj.size(), k = C ? C : channels;
+  const double keep = 1. - lambda;
+  tmp.resize(x.size());
+  double fixed_acc[C ? C : 1];
+  std::vector<double> dyn(C ? 0 : k); // the neighbours' sum of one vertex
+  double* acc = C ? fixed_acc : dyn.data();
+  if (!transposed) { // tmp_i = keep x_i + (lambda / d_i) sum_j x_j, then swapped into x
+    for (std::size_t i = 0; i < n; ++i) {
+      double* out = &tmp[i * k];
+      const double* own = &x[i * k];
+      const std::size_t d = adj.degree(i);
+      if (d == 0) {
+        std::copy(own, own + k, out);
+        continue;
+      }
+      std::fill(acc, acc + k, 0.);
+      for (std::size_t e = adj.begin[i]; e < adj.begin[i + 1]; ++e) {
+        const double* in = &x[adj.nbr[e] * k];
+        for (std::size_t c = 0; c < k; ++c) acc[c] += in[c];
+      }
+      const double w = lambda / double(d);
+      for (std::size_t c = 0; c < k; ++c) out[c] = keep * own[c] + w * acc[c];
+    }
+    x.swap(tmp);
+    return;
+  }
+  // transposed: tmp_j = x_j / d_j first, then in place x_i = keep x_i + lambda sum_j tmp_j
+  // (x_i is read only by vertex i itself)
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t d = adj.degree(j);
+    const double inv = d ? 1. / double(d) : 0.;
+    for (std::size_t c = 0; c < k; ++c) tmp[j * k + c] = x[j * k + c] * inv;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (adj.degree(i) == 0) continue; // an isolated vertex keeps its value
+    std::fill(acc, acc + k, 0.);
+    for (std::size_t e = adj.begin[i]; e < adj.begin[i + 1]; ++e) {
+      const double* in = &tmp[adj.nbr[e] * k];
+      for (std::size_t c = 0; c < k; ++c) acc[c] += in[c];
+    }
+    double* own = &x[i * k];
+    for (std::size_t c = 0; c < k; ++c) own[c] = keep * own[c] + lambda * acc[c];
+  }
+}
+
 // One uniform ("umbrella") Laplacian step x_i <- x_i + lambda (mean_{j in N(i)} x_j - x_i),
 // every vertex at once (the step of attacks.h's laplacian_smooth()); isolated vertices keep
 // their value. With `transposed`, the transpose of that step:
-// x_i <- (1 - lambda) x_i + lambda sum_{j in N(i)} x_j / deg(j).
+// x_i <- (1 - lambda) x_i + lambda sum_{j in N(i)} x_j / deg(j). The neighbours are summed
+// first and weighed once per vertex; `tmp` is scratch.
 inline void umbrella_step(const Vertex_adjacency& adj, double lambda, std::vector<double>& x, std::size_t channels,
                           bool transposed, std::vector<double>& tmp)
 {
-  const std::size_t n = adj.size();
-  tmp.assign(x.size(), 0.);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t d = adj.degree(i);
-    double* out = &tmp[i * channels];
-    const double* own = &x[i * channels];
-    if (d == 0) {
-      std::copy(own, own + channels, out);
-      continue;
-    }
-    for (std::size_t e = adj.begin[i]; e < adj.begin[i + 1]; ++e) {
-      const std::size_t j = adj.nbr[e];
-      const double w = transposed ? (adj.degree(j) ? lambda / double(adj.degree(j)) : 0.) : lambda / double(d);
-      const double* in = &x[j * channels];
-      for (std::size_t c = 0; c < channels; ++c) out[c] += w * in[c];
-    }
-    for (std::size_t c = 0; c < channels; ++c) out[c] += (1. - lambda) * own[c];
-  }
-  x.swap(tmp);
+  if (channels == 3) umbrella_step_channels<3>(adj, lambda, x, channels, transposed, tmp);
+  else if (channels == 1) umbrella_step_channels<1>(adj, lambda, x, channels, transposed, tmp);
+  else umbrella_step_channels<0>(adj, lambda, x, channels, transposed, tmp);
 }
 
 // One bi-Laplacian step (Linear_filter::bilaplacian) x <- x - lambda P (I - A)^2 x, P the
@@ -352,46 +387,154 @@ struct Filter_fit {
   double cost = 0.;
 };
 
+// The moments of the pairs (x_i, s_i) over the present vertices that fix the least-squares
+// similarity from x onto s and its cost in closed form. x is taken about a point c near the
+// vertices, and s through d = s - x - delta, delta a shift near the mean of s - x: then every
+// sum, and every term of the cost, is about as small as the residual, so that no digits are
+// lost to a large common translation.
+struct Frame_moments {
+  double n = 0., dd = 0.;                                                     // count, sum of |d|^2
+  Eigen::Vector3d sx = Eigen::Vector3d::Zero(), sd = Eigen::Vector3d::Zero(); // sums of x, d
+  Eigen::Matrix3d xx = Eigen::Matrix3d::Zero(), dx = Eigen::Matrix3d::Zero(); // sums of x xᵀ, d xᵀ
+};
+
+// One pass over the present vertices of X (3 channels) and S.
+inline Frame_moments frame_moments(const std::vector<double>& X, const std::vector<double>& S,
+                                   const std::vector<char>& present, const Eigen::Vector3d& c,
+                                   const Eigen::Vector3d& delta)
+{
+  double n = 0., dd = 0., sx0 = 0., sx1 = 0., sx2 = 0., sd0 = 0., sd1 = 0., sd2 = 0.;
+  double xx00 = 0., xx01 = 0., xx02 = 0., xx11 = 0., xx12 = 0., xx22 = 0.;
+  double dx00 = 0., dx01 = 0., dx02 = 0., dx10 = 0., dx11 = 0., dx12 = 0., dx20 = 0., dx21 = 0., dx22 = 0.;
+  const double c0 = c[0], c1 = c[1], c2 = c[2], e0 = delta[0], e1 = delta[1], e2 = delta[2];
+  for (std::size_t i = 0; i < present.size(); ++i) {
+    if (!present[i]) continue;
+    const double* p = &X[3 * i];
+    const double* q = &S[3 * i];
+    const double x0 = p[0] - c0, x1 = p[1] - c1, x2 = p[2] - c2;
+    const double d0 = q[0] - p[0] - e0, d1 = q[1] - p[1] - e1, d2 = q[2] - p[2] - e2;
+    n += 1.;
+    dd += d0 * d0 + d1 * d1 + d2 * d2;
+    sx0 += x0, sx1 += x1, sx2 += x2;
+    sd0 += d0, sd1 += d1, sd2 += d2;
+    xx00 += x0 * x0, xx01 += x0 * x1, xx02 += x0 * x2, xx11 += x1 * x1, xx12 += x1 * x2, xx22 += x2 * x2;
+    dx00 += d0 * x0, dx01 += d0 * x1, dx02 += d0 * x2;
+    dx10 += d1 * x0, dx11 += d1 * x1, dx12 += d1 * x2;
+    dx20 += d2 * x0, dx21 += d2 * x1, dx22 += d2 * x2;
+  }
+  Frame_moments m;
+  m.n = n;
+  m.dd = dd;
+  m.sx = Eigen::Vector3d(sx0, sx1, sx2);
+  m.sd = Eigen::Vector3d(sd0, sd1, sd2);
+  m.xx << xx00, xx01, xx02, xx01, xx11, xx12, xx02, xx12, xx22;
+  m.dx << dx00, dx01, dx02, dx10, dx11, dx12, dx20, dx21, dx22;
+  return m;
+}
+
+// The cost sum |s_i - (A x_i + t)|^2 (x, s about c) of x -> A x + t from the moments: with
+// E = A - I and u = t - delta it is the sum of |d_i - E x_i - u|^2, expanded.
+inline double frame_cost(const Frame_moments& m, const Eigen::Matrix3d& A, const Eigen::Vector3d& u)
+{
+  const Eigen::Matrix3d E = A - Eigen::Matrix3d::Identity();
+  const double c = m.dd - 2. * ((E.array() * m.dx.array()).sum() + m.sd.dot(u)) + (E * m.xx * E.transpose()).trace() +
+                   2. * u.dot(E * m.sx) + m.n * u.squaredNorm();
+  return std::max(0., c);
+}
+
 // The least-squares similarity from X onto S over present vertices (the identity when
 // `similarity` is false, fewer than 3 vertices are present or it fits as well) and the cost
-// it leaves.
+// it leaves, from one pass and no allocation: Umeyama's fit (as fit_similarity(), scale at
+// least the smallest positive double) and its cost in closed form from the moments about `c`
+// and `delta` (frame_moments()). With c near the vertices and delta near the mean of S - X
+// the cost keeps its digits as long as the similarity moves the vertices by little more than
+// the residual (a registered suspect); far from that it may lose some, which can only change
+// which of two nearly equal fits is taken and the last digits of the residual reported. `mean_difference`, if given, receives the mean of
+// S - X (the best shift for the next, similar X).
 inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, const std::vector<double>& S,
-                                               const std::vector<char>& present, bool similarity)
-{
-  std::vector<Eigen::Vector3d> xs, ys;
-  for (std::size_t i = 0; i < present.size(); ++i)
-    if (present[i]) {
-      xs.emplace_back(X[3 * i], X[3 * i + 1], X[3 * i + 2]);
-      ys.emplace_back(S[3 * i], S[3 * i + 1], S[3 * i + 2]);
-    }
-  auto cost_of = [&](const Similarity& g) {
-    double c = 0.;
-    for (std::size_t i = 0; i < xs.size(); ++i) c += (ys[i] - g(xs[i])).squaredNorm();
-    return c;
-  };
-  std::pair<Similarity, double> best{Similarity(), cost_of(Similarity())};
-  if (similarity && xs.size() >= 3) {
-    const Similarity g = fit_similarity(xs, ys, std::numeric_limits<double>::min());
-    const double c = cost_of(g);
-    if (c < best.second) best = {g, c}; // rounding may leave the identity ahead (S = X)
+                                               const std::vector<char>& present, bool similarity,
+                                               const Eigen::Vector3d& c, const Eigen::Vector3d delta,
+                                               Eigen::Vector3d* mean_difference = nullptr)
+{ // `delta` by value: `mean_difference` may point to the caller's shift
+  const Frame_moments m = frame_moments(X, S, present, c, delta);
+  if (mean_difference) *mean_difference = m.n > 0. ? Eigen::Vector3d(delta + m.sd / m.n) : delta;
+  const double identity_cost = frame_cost(m, Eigen::Matrix3d::Identity(), -delta);
+  std::pair<Similarity, double> best{Similarity(), identity_cost};
+  if (!similarity || m.n < 3.) return best;
+  const Eigen::Vector3d mx = m.sx / m.n, my = mx + m.sd / m.n + delta; // about c
+  const Eigen::Matrix3d cov = (m.xx + m.dx + delta * m.sx.transpose()) / m.n - my * mx.transpose();
+  const double var = m.xx.trace() / m.n - mx.squaredNorm();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.) D(2, 2) = -1.;
+  const Eigen::Matrix3d R = svd.matrixU() * D * svd.matrixV().transpose();
+  double scale = var > 0. ? (svd.singularValues().asDiagonal() * D).trace() / var : 1.;
+  scale = std::max(scale, std::numeric_limits<double>::min());
+  const Eigen::Matrix3d A = scale * R;
+  const Eigen::Vector3d u = m.sd / m.n - (A - Eigen::Matrix3d::Identity()) * mx; // t - delta, t about c
+  const double cost = frame_cost(m, A, u);
+  if (cost < best.second) { // rounding may leave the identity ahead (S = X)
+    best.first.rotation = R;
+    best.first.scale = scale;
+    best.first.translation = u + delta + c - A * c;
+    best.second = cost;
   }
   return best;
 }
 
+// The mean of S over the present vertices (the origin 0 when none is).
+inline Eigen::Vector3d present_mean(const std::vector<double>& S, const std::vector<char>& present)
+{
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  double n = 0.;
+  for (std::size_t i = 0; i < present.size(); ++i)
+    if (present[i]) {
+      c += Eigen::Vector3d(S[3 * i], S[3 * i + 1], S[3 * i + 2]);
+      n += 1.;
+    }
+  return n > 0. ? Eigen::Vector3d(c / n) : c;
+}
+
+// The mean of S - X over the present vertices (0 when none is).
+inline Eigen::Vector3d present_mean_difference(const std::vector<double>& X, const std::vector<double>& S,
+                                               const std::vector<char>& present)
+{
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();
+  double n = 0.;
+  for (std::size_t i = 0; i < present.size(); ++i)
+    if (present[i]) {
+      d += Eigen::Vector3d(S[3 * i] - X[3 * i], S[3 * i + 1] - X[3 * i + 1], S[3 * i + 2] - X[3 * i + 2]);
+      n += 1.;
+    }
+  return n > 0. ? Eigen::Vector3d(d / n) : d;
+}
+
+// fit_frame() about the mean of the present vertices of S and the mean of S - X.
+inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, const std::vector<double>& S,
+                                               const std::vector<char>& present, bool similarity)
+{
+  return fit_frame(X, S, present, similarity, present_mean(S, present), present_mean_difference(X, S, present));
+}
+
 // The fit of least cost among the identity and 1 to `max_steps` steps of each of `families`
 // (each given with `steps` 1). Cost: |families| x max_steps filter steps on 3 channels and as
-// many similarity fits (O(N) each).
+// many similarity fits (one pass over the present vertices each).
 inline Filter_fit choose_filter(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
                                 const std::vector<char>& present, const std::vector<Linear_filter>& families,
                                 unsigned max_steps, bool similarity)
 {
-  auto [g0, c0] = fit_frame(O, S, present, similarity);
+  // one centre for every fit, and as shift the mean difference of the step before: a
+  // smoothing step barely moves the mean
+  const Eigen::Vector3d centre = present_mean(S, present), shift0 = present_mean_difference(O, S, present);
+  auto [g0, c0] = fit_frame(O, S, present, similarity, centre, shift0);
   Filter_fit best{Linear_filter(), g0, c0};
+  std::vector<double> X;
   for (const Linear_filter& f : families) {
-    std::vector<double> X = O;
+    X = O;
+    Eigen::Vector3d shift = shift0;
     for (unsigned k = 1; k <= max_steps; ++k) {
       apply_linear_filter(adj, f, X, 3); // one more step
-      auto [g, c] = fit_frame(X, S, present, similarity);
+      auto [g, c] = fit_frame(X, S, present, similarity, centre, shift, &shift);
       if (c < best.cost) {
         best = {f, g, c};
         best.filter.steps = k;

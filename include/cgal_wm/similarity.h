@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -68,6 +69,26 @@ void apply_similarity(TriangleMesh& tm, const Similarity& s, const NamedParamete
   for (auto v : vertices(tm)) put(vpm, v, internal::to_point<Point>(s(internal::to_eigen(get(vpm, v)))));
 }
 
+namespace internal {
+
+// Umeyama's closed form from the cross-covariance `cov` (of the targets against the sources,
+// about their means) and the sources' variance `var`: the rotation (a reflection is turned
+// into the nearest rotation) and the unclamped scale (1 when `var` is 0).
+inline std::pair<Eigen::Matrix3d, double> umeyama_rotation_scale(const Eigen::Matrix3d& cov, double var)
+{
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.) D(2, 2) = -1.;
+  // The rotation is assigned rather than constructed from the product: Eigen evaluates the
+  // two differently in the last bits, and fit_similarity()'s pinned results assume assignment.
+  std::pair<Eigen::Matrix3d, double> out;
+  out.first = svd.matrixU() * D * svd.matrixV().transpose();
+  out.second = var > 0. ? (svd.singularValues().asDiagonal() * D).trace() / var : 1.;
+  return out;
+}
+
+} // namespace internal
+
 /// \ingroup cgal_wm_similarity
 /// The least-squares similarity mapping `xs[i]` onto `ys[i]` in closed form (Umeyama 1991),
 /// with the scale clamped to [`min_scale`, `max_scale`] (a fit to nearest-point pairs from one
@@ -92,12 +113,8 @@ inline Similarity fit_similarity(const std::vector<Eigen::Vector3d>& xs, const s
   }
   cov /= n;
   var /= n;
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.) D(2, 2) = -1.;
   Similarity s;
-  s.rotation = svd.matrixU() * D * svd.matrixV().transpose();
-  s.scale = var > 0. ? (svd.singularValues().asDiagonal() * D).trace() / var : 1.;
+  std::tie(s.rotation, s.scale) = internal::umeyama_rotation_scale(cov, var);
   s.scale = std::clamp(s.scale, min_scale, max_scale);
   s.translation = my - s.scale * (s.rotation * mx);
   return s;

@@ -464,11 +464,7 @@ inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, con
   const Eigen::Vector3d mx = m.sx / m.n, my = mx + m.sd / m.n + delta; // about c
   const Eigen::Matrix3d cov = (m.xx + m.dx + delta * m.sx.transpose()) / m.n - my * mx.transpose();
   const double var = m.xx.trace() / m.n - mx.squaredNorm();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.) D(2, 2) = -1.;
-  const Eigen::Matrix3d R = svd.matrixU() * D * svd.matrixV().transpose();
-  double scale = var > 0. ? (svd.singularValues().asDiagonal() * D).trace() / var : 1.;
+  auto [R, scale] = umeyama_rotation_scale(cov, var);
   scale = std::max(scale, std::numeric_limits<double>::min());
   const Eigen::Matrix3d A = scale * R;
   const Eigen::Vector3d u = m.sd / m.n - (A - Eigen::Matrix3d::Identity()) * mx; // t - delta, t about c

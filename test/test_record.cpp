@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <sstream>
 #include <string>
 
@@ -65,6 +66,17 @@ TEST_CASE("SHA-256 and HMAC-SHA-256 match FIPS 180 and RFC 4231", "[record][mac]
   CHECK(hex(cgal_wm::internal::sha256("abc")) == "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   CHECK(hex(cgal_wm::internal::sha256(std::string(1000000, 'a'))) ==
         "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  // fed in pieces of every size around the 64-byte block: the digest of the whole
+  std::string text(3000, '\0');
+  for (std::size_t i = 0; i < text.size(); ++i) text[i] = char(i * 7 + 3);
+  cgal_wm::internal::Sha256 pieces;
+  const std::size_t sizes[] = {0, 1, 63, 64, 65, 127, 128, 200};
+  for (std::size_t at = 0, k = 0; at < text.size(); ++k) {
+    const std::size_t n = std::min(sizes[k % 8], text.size() - at);
+    pieces.update(reinterpret_cast<const unsigned char*>(text.data()) + at, n);
+    at += n;
+  }
+  CHECK(pieces.finish() == cgal_wm::internal::sha256(text));
   std::string key4;
   for (int i = 1; i <= 25; ++i) key4 += char(i);
   CHECK(hex(hmac_sha256(std::string(20, '\x0b'), "Hi There")) ==

@@ -6,8 +6,10 @@
 // no cryptographic dependency. They authenticate watermark records (see record.h); the test
 // suite checks them against the RFC 4231 vectors.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <string>
 
 namespace cgal_wm {
@@ -21,14 +23,20 @@ public:
 
   void update(const unsigned char* p, std::size_t n)
   {
-    for (std::size_t i = 0; i < n; ++i) {
-      block_[fill_++] = p[i];
-      if (fill_ == 64) {
-        compress();
-        fill_ = 0;
-      }
-    }
     length_ += std::uint64_t(n);
+    if (fill_) { // complete the pending block first
+      const std::size_t take = std::min(n, std::size_t(64) - fill_);
+      std::memcpy(block_ + fill_, p, take);
+      fill_ += take;
+      p += take;
+      n -= take;
+      if (fill_ < 64) return;
+      compress(block_);
+      fill_ = 0;
+    }
+    for (; n >= 64; p += 64, n -= 64) compress(p); // whole blocks straight from the input
+    std::memcpy(block_, p, n);
+    fill_ = n;
   }
 
   Sha256_digest finish()
@@ -49,7 +57,7 @@ public:
 private:
   static std::uint32_t rotr(std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
 
-  void compress()
+  void compress(const unsigned char* block)
   {
     static const std::uint32_t k[64] = {
         0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
@@ -62,8 +70,8 @@ private:
         0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
     std::uint32_t w[64];
     for (int i = 0; i < 16; ++i)
-      w[i] = std::uint32_t(block_[4 * i]) << 24 | std::uint32_t(block_[4 * i + 1]) << 16 |
-             std::uint32_t(block_[4 * i + 2]) << 8 | std::uint32_t(block_[4 * i + 3]);
+      w[i] = std::uint32_t(block[4 * i]) << 24 | std::uint32_t(block[4 * i + 1]) << 16 |
+             std::uint32_t(block[4 * i + 2]) << 8 | std::uint32_t(block[4 * i + 3]);
     for (int i = 16; i < 64; ++i) {
       const std::uint32_t s0 = rotr(w[i - 15], 7) ^ rotr(w[i - 15], 18) ^ (w[i - 15] >> 3);
       const std::uint32_t s1 = rotr(w[i - 2], 17) ^ rotr(w[i - 2], 19) ^ (w[i - 2] >> 10);

@@ -9,7 +9,10 @@
 // original (this builds its pyramid, the cost a user pays once per original) and
 // detect_copy() runs registration, resampling and extraction. Prints one JSON object with
 // the medians of the R runs: pyramid build seconds beside the seconds of every detection
-// stage, measured in the same run.
+// stage, measured in the same run. The embedder's pyramid is also saved once to a file in the
+// system's temporary directory (removed at the end), and each run reads it back as
+// `cgal_wm detect --pyramid` does (read, digest, checks, then the detector from it), so that
+// the cost of a detection with a saved pyramid stands beside the build.
 
 #include "bench_util.h"
 
@@ -23,6 +26,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -63,12 +70,28 @@ int main(int argc, char** argv)
     suspect.collect_garbage();
     cgal_wm::apply_similarity(suspect, cgal_wm::random_similarity(2, 10. * marked.record.diagonal));
 
-    std::vector<double> build, registration, resampling, extraction, total, correlation;
+    const std::string pyramid_path =
+        (std::filesystem::temp_directory_path() / ("bench_detection-" + std::to_string(::getpid()) + ".pyramid"))
+            .string();
+    struct Remove {
+      std::string path;
+      ~Remove() { std::remove(path.c_str()); }
+    } remove_at_end{pyramid_path};
+    t0 = std::chrono::steady_clock::now();
+    cgal_wm::write_pyramid_file(pyramid_path, embedder.pyramid());
+    const double write_seconds = bench::seconds_since(t0);
+
+    std::vector<double> build, load, registration, resampling, extraction, total, correlation;
     cgal_wm::Detection_result last;
+    bool same = true;
     for (std::size_t run = 0; run < repeat; ++run) {
       t0 = std::chrono::steady_clock::now();
       const cgal_wm::Watermark_detector<K> detector(original, marked.record);
       build.push_back(bench::seconds_since(t0));
+      t0 = std::chrono::steady_clock::now();
+      const cgal_wm::Watermark_detector<K> loaded(original, marked.record, cgal_wm::read_pyramid_file<K>(pyramid_path));
+      load.push_back(bench::seconds_since(t0));
+      same = same && loaded.pyramid().number_of_rows() == detector.pyramid().number_of_rows();
       t0 = std::chrono::steady_clock::now();
       last = detector.detect_copy(original, suspect, key);
       total.push_back(bench::seconds_since(t0));
@@ -89,12 +112,17 @@ int main(int argc, char** argv)
     out["embed_seconds"] = embed_seconds;
     out["embedder_pyramid_seconds"] = embedder_pyramid;
     out["repeat"] = repeat;
+    out["pyramid_file_bytes"] = std::filesystem::file_size(pyramid_path);
+    out["pyramid_write_seconds"] = write_seconds;
     out["median_seconds"] = {{"detector_pyramid_build", bench::median(build)},
+                             {"detector_from_saved_pyramid", bench::median(load)},
                              {"registration", bench::median(registration)},
                              {"resampling", bench::median(resampling)},
                              {"extraction", bench::median(extraction)},
                              {"detect_copy_total", bench::median(total)}};
     out["detection_over_build"] = bench::median(total) / bench::median(build);
+    out["saved_pyramid_over_build"] = bench::median(load) / bench::median(build);
+    out["saved_pyramid_same_rows"] = same;
     out["correlation"] = last.correlation;
     out["p_value"] = last.p_value;
     out["detected"] = last.detected;

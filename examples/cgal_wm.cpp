@@ -276,7 +276,7 @@ int cmd_embed(const std::vector<std::string>& args)
 {
   const std::string usage =
       "cgal_wm embed ORIGINAL OUTPUT (--key-file FILE | --key KEY) [--bits N | --message TEXT] [--strength A | --rms R] "
-      "[--threshold T] [--coarse N] [--open-loop] [--record FILE] [--json]";
+      "[--threshold T] [--coarse N] [--open-loop] [--record FILE] [--pyramid FILE] [--json]";
   po::options_description o("embed options (the key may also come from the environment variable CGAL_WM_KEY)");
   o.add_options()("original", po::value<std::string>()->required(), "the original mesh")(
       "output", po::value<std::string>()->required(), "the marked copy to write (format by extension)");
@@ -289,6 +289,8 @@ int cmd_embed(const std::vector<std::string>& args)
       "coarse", po::value<std::string>(), "the watermark level in vertices, at least 4 (default: searched)")(
       "open-loop", "the paper's open-loop embedding instead of the closed loop")(
       "record", po::value<std::string>(), "the record file (default: OUTPUT.wmrec)")(
+      "pyramid", po::value<std::string>(),
+      "also save the original's pyramid to this file, for detect --pyramid (written with OUTPUT and the record)")(
       "json", "print one JSON object on stdout");
   po::positional_options_description pos;
   pos.add("original", 1).add("output", 1);
@@ -301,6 +303,10 @@ int cmd_embed(const std::vector<std::string>& args)
   if (same_file(original, output)) throw Usage_error("embed: OUTPUT is the ORIGINAL; refusing to overwrite it");
   if (same_file(record_path, original) || same_file(record_path, output))
     throw Usage_error("embed: the record file would overwrite a mesh");
+  const std::string pyramid_path = vm.count("pyramid") ? vm["pyramid"].as<std::string>() : std::string();
+  if (!pyramid_path.empty() &&
+      (same_file(pyramid_path, original) || same_file(pyramid_path, output) || same_file(pyramid_path, record_path)))
+    throw Usage_error("embed: the pyramid file would overwrite the original, the output or the record");
 
   cgal_wm::Embedding_options opt;
   if (vm.count("bits")) opt.bits = count_option(vm, "embed", "bits", 1, 100000);
@@ -317,6 +323,7 @@ int cmd_embed(const std::vector<std::string>& args)
   // before the work: a run that cannot write its outputs fails in a moment, not after minutes
   cgal_wm::check_output_path(output, true);
   cgal_wm::check_output_path(record_path);
+  if (!pyramid_path.empty()) cgal_wm::check_output_path(pyramid_path);
   Progress progress(vm.count("quiet") > 0, mesh.number_of_vertices());
   const auto embedder = progress.step("building the pyramid", [&] { return cgal_wm::Watermark_embedder<Kernel>(mesh, opt); });
   auto result = progress.step("embedding", [&] {
@@ -328,14 +335,19 @@ int cmd_embed(const std::vector<std::string>& args)
 
   cgal_wm::sign_record(result.record, key);
   const std::string ext = cgal_wm::internal::file_extension(output);
-  cgal_wm::write_files_atomically({{output, [&](std::ostream& os) { cgal_wm::write_mesh(os, ext, marked); }},
-                                   {record_path, [&](std::ostream& os) { cgal_wm::write_record(os, result.record); }}});
+  std::vector<cgal_wm::Output_file> outputs{
+      {output, [&](std::ostream& os) { cgal_wm::write_mesh(os, ext, marked); }},
+      {record_path, [&](std::ostream& os) { cgal_wm::write_record(os, result.record); }}};
+  if (!pyramid_path.empty())
+    outputs.push_back({pyramid_path, [&](std::ostream& os) { cgal_wm::write_pyramid(os, embedder.pyramid()); }});
+  cgal_wm::write_files_atomically(outputs);
 
   const auto& r = result.record;
   if (vm.count("json")) {
     json j;
     j["output"] = output;
     j["record"] = record_path;
+    j["pyramid_file"] = pyramid_path.empty() ? json(nullptr) : json(pyramid_path);
     j["bits"] = r.bits;
     j["requested_bits"] = r.requested_bits;
     j["marked_vertices"] = r.marked.size();
@@ -358,7 +370,8 @@ int cmd_embed(const std::vector<std::string>& args)
               << (r.closed_loop ? "closed" : "open") << " loop)\n"
               << "distortion: surface RMS " << dist.rms << ", max " << dist.max << ", vertex RMS " << r.rms
               << " of the bounding-box diagonal\n"
-              << "wrote " << output << " and " << record_path << " in " << clock.seconds() << " s\n";
+              << "wrote " << output << " and " << record_path
+              << (pyramid_path.empty() ? std::string() : " and " + pyramid_path) << " in " << clock.seconds() << " s\n";
   }
   return 0;
 }
@@ -444,7 +457,7 @@ void print_detection(const cgal_wm::Detection_result& d, double pfa, std::size_t
 int cmd_detect(const std::vector<std::string>& args)
 {
   const std::string usage = "cgal_wm detect ORIGINAL SUSPECT... (--key-file FILE | --key KEY) --record FILE [--max-pfa P] "
-                            "[--statistic S] [--json]";
+                            "[--statistic S] [--pyramid FILE] [--json]";
   po::options_description o("detect options (the key may also come from the environment variable CGAL_WM_KEY)");
   o.add_options()("original", po::value<std::string>()->required(), "the original (unmarked) mesh")(
       "suspect", po::value<std::vector<std::string>>()->required(),
@@ -457,6 +470,9 @@ int cmd_detect(const std::vector<std::string>& args)
       "statistic", po::value<std::string>()->default_value(cgal_wm::statistic_name(cgal_wm::defaults::statistic)),
       "what the decision rests on: sign (the sign test), informed (amplitudes against the original, "
       "an estimated smoothing filter) or combined (both, union bound; the default)")(
+      "pyramid", po::value<std::string>(),
+      "the original's pyramid, saved: read from this file when it exists (it must be ORIGINAL's, with the "
+      "record's settings), else built and saved there for the next run")(
       "json", "print one JSON object on stdout");
   po::positional_options_description pos;
   pos.add("original", 1).add("suspect", -1);
@@ -491,8 +507,23 @@ int cmd_detect(const std::vector<std::string>& args)
     check_suspect(first, first_points);
   }
   Progress progress(vm.count("quiet") > 0, original.number_of_vertices());
-  auto detector =
-      progress.step("rebuilding the original's pyramid", [&] { return cgal_wm::Watermark_detector<Kernel>(original, record); });
+  // The pyramid: read from --pyramid when that file exists, else built (and then saved there).
+  const std::string pyramid_path = vm.count("pyramid") ? vm["pyramid"].as<std::string>() : std::string();
+  const bool pyramid_read = !pyramid_path.empty() && fs::exists(fs::path(pyramid_path));
+  if (!pyramid_path.empty() && !pyramid_read) cgal_wm::check_output_path(pyramid_path);
+  auto detector = pyramid_read
+                      ? progress.step("reading the original's pyramid from " + pyramid_path,
+                                      [&] {
+                                        return cgal_wm::Watermark_detector<Kernel>(
+                                            original, record, cgal_wm::read_pyramid_file<Kernel>(pyramid_path));
+                                      })
+                      : progress.step("rebuilding the original's pyramid",
+                                      [&] { return cgal_wm::Watermark_detector<Kernel>(original, record); });
+  if (!pyramid_path.empty() && !pyramid_read) cgal_wm::write_pyramid_file(pyramid_path, detector.pyramid());
+  auto pyramid_json = [&](json& j) {
+    j["pyramid_file"] = pyramid_path.empty() ? json(nullptr) : json(pyramid_path);
+    j["pyramid_read"] = pyramid_read;
+  };
   detector.set_statistic(statistic);
   // a suspect read as a point set is tested as one
   auto detect = [&](const Mesh& mesh, const std::vector<Kernel::Point_3>& points) {
@@ -505,6 +536,7 @@ int cmd_detect(const std::vector<std::string>& args)
       json j = detection_json(d, pfa, dropped);
       j["suspect_repairs"] = repaired.empty() ? json(nullptr) : json(repaired);
       j["suspect_point_set"] = !first_points.empty();
+      pyramid_json(j);
       j["seconds"] = clock.seconds();
       print_json(j);
     } else {
@@ -551,6 +583,7 @@ int cmd_detect(const std::vector<std::string>& args)
     j["suspects"] = suspects.size();
     j["suspects_detected"] = detected;
     j["suspects_not_tested"] = failed;
+    pyramid_json(j);
     j["results"] = results;
     j["seconds"] = clock.seconds();
     print_json(j);

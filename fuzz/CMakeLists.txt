@@ -20,7 +20,7 @@ add_executable(cgal_wm_sanitized EXCLUDE_FROM_ALL cli_main.cpp)
 target_link_libraries(cgal_wm_sanitized PRIVATE cgal_wm_cli_object)
 set_target_properties(cgal_wm_sanitized PROPERTIES OUTPUT_NAME cgal_wm)
 
-foreach(t mesh record options)
+foreach(t mesh record pyramid options)
   add_executable(fuzz_${t} EXCLUDE_FROM_ALL fuzz_${t}.cpp)
   target_link_libraries(fuzz_${t} PRIVATE cgal_wm::cgal_wm)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)

@@ -3,14 +3,16 @@
 # CGAL_WM_SANITIZE=0). The subset, chosen to fit CI (2 cores, 90 minutes in all):
 #  1. with clang, AddressSanitizer + UndefinedBehaviorSanitizer (-O1, every report fatal, leaks
 #     too): builds the fast subset of the unit tests (target cgal_wm_tests_fast: test_io,
-#     test_record, test_payload, test_statistics, test_relaxation, test_pyramid; the long
+#     test_record, test_payload, test_statistics, test_relaxation, test_pyramid,
+#     test_pyramid_io; the long
 #     watermark, detection and registration tests are left to the plain build), the cgal_wm
-#     command and the three libFuzzer targets of fuzz/ (the command is compiled once, for
+#     command and the four libFuzzer targets of fuzz/ (the command is compiled once, for
 #     itself and fuzz_options);
 #  2. runs the fast unit tests and the command's contract tests (test/cli/cli_test.sh, which
 #     runs test/cli/bad_input.sh) on the sanitized command;
 #  3. runs each fuzz target for CGAL_WM_FUZZ_SECONDS (default 120) seconds on a seed corpus
-#     made from the shared meshes and records (fuzz_mesh: inputs up to 16 KiB); any crash,
+#     made from the shared meshes and records (fuzz_mesh: inputs up to 16 KiB; fuzz_pyramid
+#     edits a pyramid of its own and needs no seeds); any crash,
 #     sanitizer report, leak or timeout (10 s an input) fails the step. The mutations follow
 #     libFuzzer's seed CGAL_WM_FUZZ_SEED (default 1), so that a run explores the same inputs in
 #     the same order on every machine (a faster one goes further along the same sequence) and a
@@ -42,7 +44,7 @@ start=$SECONDS
 if command -v clang++ >/dev/null 2>&1; then
   cxx=clang++
   sanitizers="address,undefined,fuzzer-no-link"
-  targets=(cgal_wm_tests_fast cgal_wm_sanitized fuzz_mesh fuzz_record fuzz_options)
+  targets=(cgal_wm_tests_fast cgal_wm_sanitized fuzz_mesh fuzz_record fuzz_pyramid fuzz_options)
   tool="$fuzz/cgal_wm"
   fuzzers=(-DCGAL_WM_BUILD_FUZZERS=ON)
 else
@@ -77,7 +79,7 @@ start=$SECONDS
 # and version 1), command lines
 log "making the seed corpora"
 seeds="$fuzz/seeds"
-rm -rf "$seeds" && mkdir -p "$seeds/mesh" "$seeds/record" "$seeds/options"
+rm -rf "$seeds" && mkdir -p "$seeds/mesh" "$seeds/record" "$seeds/pyramid" "$seeds/options"
 for m in head:0.03 fandisk:0.02; do
   keep="${m#*:}" m="${m%:*}"
   "$tool" attack simplify "$data/$m.off" "$seeds/$m.off" --keep "$keep" >/dev/null
@@ -119,5 +121,6 @@ run_fuzzer() { # target, extra libFuzzer options...
 }
 run_fuzzer mesh -max_len=16384
 run_fuzzer record
+run_fuzzer pyramid -max_len=4096
 run_fuzzer options -close_fd_mask=1
 log "fuzzing: $((SECONDS - start)) s"

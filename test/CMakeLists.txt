@@ -9,6 +9,7 @@ target_compile_features(cgal_wm_catch_main PUBLIC cxx_std_17)
 set(CGAL_WM_TEST_SOURCES
   test_relaxation.cpp
   test_pyramid.cpp
+  test_pyramid_io.cpp
   test_pyramid_levels.cpp
   test_positions.cpp
   test_statistics.cpp
@@ -52,7 +53,7 @@ catch_discover_tests(cgal_wm_tests TEST_SPEC "[sweep]" EXTRA_ARGS -w NoTests PRO
 # The fast subset that scripts/sanitize.sh builds and runs with ASan + UBSan; not part of
 # the default build.
 add_executable(cgal_wm_tests_fast EXCLUDE_FROM_ALL
-  test_relaxation.cpp test_pyramid.cpp test_pyramid_levels.cpp test_statistics.cpp test_payload.cpp test_io.cpp test_record.cpp)
+  test_relaxation.cpp test_pyramid.cpp test_pyramid_io.cpp test_pyramid_levels.cpp test_statistics.cpp test_payload.cpp test_io.cpp test_record.cpp)
 target_link_libraries(cgal_wm_tests_fast PRIVATE cgal_wm::cgal_wm cgal_wm_catch_main Threads::Threads)
 target_compile_definitions(cgal_wm_tests_fast PRIVATE
   CGAL_WM_TEST_DATA_DIR="${CGAL_WM_TEST_DATA_DIR}"

@@ -6,6 +6,7 @@
 #include <cgal_wm/attacks.h>
 #include <cgal_wm/detection.h>
 #include <cgal_wm/embedding.h>
+#include <cgal_wm/pyramid_io.h>
 
 #include <sstream>
 #include <thread>
@@ -217,6 +218,58 @@ TEST_CASE("detect_watermark and detect_copy use the record's original, and anoth
   cgal_wm::add_uniform_noise(moved, 1e-4, 1);
   CHECK_THROWS_AS(det.detect_copy(moved, suspect, "owner"), cgal_wm::Record_error);
   CHECK_THROWS_AS(cgal_wm::detect_watermark(moved, suspect, marked.record, "owner"), cgal_wm::Record_error);
+}
+
+TEST_CASE("a detector from a saved pyramid decides as one that builds it, and only for its original",
+          "[detection][pyramid_io]")
+{
+  const Mesh m = test::load("head");
+  cgal_wm::Watermark_embedder<K> embedder(m);
+  const auto copy = embedder.embed("owner");
+  Mesh suspect = with_positions(m, copy.positions);
+  cgal_wm::add_uniform_noise(suspect, 2e-3, 4);
+  suspect = cgal_wm::reorder_vertices(suspect, 9);
+  cgal_wm::apply_similarity(suspect, cgal_wm::random_similarity(3));
+
+  std::stringstream saved;
+  cgal_wm::write_pyramid(saved, embedder.pyramid());
+  const std::string bytes = saved.str();
+  auto load = [&] {
+    std::istringstream is(bytes);
+    return cgal_wm::read_pyramid<K>(is);
+  };
+  const cgal_wm::Watermark_detector<K> built(m, copy.record), loaded(m, copy.record, load());
+  for (const std::string key : {"owner", "someone else"}) {
+    const auto a = built.detect_copy(m, suspect, key), b = loaded.detect_copy(m, suspect, key);
+    CHECK(a.detected == (key == "owner"));
+    CHECK(b.detected == a.detected);
+    CHECK(b.p_value == a.p_value);
+    CHECK(b.correlation == a.correlation);
+    CHECK(b.informed_z == a.informed_z);
+    CHECK(b.surface_z == a.surface_z);
+    CHECK(b.informed_filter == a.informed_filter);
+  }
+
+  // another original, other settings, another mesh's pyramid
+  Mesh moved = m;
+  cgal_wm::add_uniform_noise(moved, 1e-4, 1);
+  CHECK_THROWS_AS(cgal_wm::Watermark_detector<K>(moved, copy.record, load()), cgal_wm::Record_error);
+  const auto other_level = cgal_wm::build_pyramid(m, copy.record.pyramid_coarse_vertices + 1,
+                                                  cgal_wm::parameters::min_triangle_angle(
+                                                      copy.record.min_triangle_angle,
+                                                      cgal_wm::parameters::max_normal_change(copy.record.max_normal_change)));
+  CHECK_THROWS_AS(cgal_wm::Watermark_detector<K>(m, copy.record, other_level), cgal_wm::Record_error);
+  const auto uniform = cgal_wm::build_pyramid(m, copy.record.pyramid_coarse_vertices,
+                                              cgal_wm::parameters::uniform_weights(true));
+  CHECK_THROWS_AS(cgal_wm::Watermark_detector<K>(m, copy.record, uniform), cgal_wm::Record_error);
+  const Mesh elephant = test::load("elephant");
+  CHECK_THROWS_AS(cgal_wm::Watermark_detector<K>(m, copy.record, cgal_wm::build_pyramid(elephant, 300)),
+                  cgal_wm::Record_error);
+  // the same original with its vertices in another order is another original
+  const Mesh shuffled = cgal_wm::reorder_vertices(m, 2);
+  CHECK_THROWS_AS(cgal_wm::Watermark_detector<K>(
+                      m, copy.record, cgal_wm::build_pyramid(shuffled, copy.record.pyramid_coarse_vertices)),
+                  cgal_wm::Record_error);
 }
 
 TEST_CASE("the detector decides on the sign test, the informed detector or both with a union bound",

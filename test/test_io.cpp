@@ -24,27 +24,10 @@
 
 namespace fs = std::filesystem;
 using test::Mesh;
+using test::Scratch_dir;
 using test::Point;
 
 namespace {
-
-// A fresh empty directory, removed with its content at the end of the test.
-struct Scratch_dir {
-  fs::path path;
-  Scratch_dir()
-  {
-    std::string t = (fs::temp_directory_path() / "cgal_wm_test_io.XXXXXX").string();
-    REQUIRE(::mkdtemp(&t[0]) != nullptr);
-    path = t;
-  }
-  ~Scratch_dir()
-  {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-  std::size_t entries() const { return std::size_t(std::distance(fs::directory_iterator(path), fs::directory_iterator())); }
-};
 
 std::string slurp(const std::string& path)
 {

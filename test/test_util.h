@@ -14,11 +14,36 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <iterator>
 #include <string>
 #include <vector>
 
 namespace test {
+
+// A fresh empty directory, removed with its content at the end of the test.
+struct Scratch_dir {
+  std::filesystem::path path;
+  Scratch_dir()
+  {
+    namespace fs = std::filesystem;
+    std::string t = (fs::temp_directory_path() / "cgal_wm_test.XXXXXX").string();
+    REQUIRE(::mkdtemp(&t[0]) != nullptr);
+    path = t;
+  }
+  ~Scratch_dir()
+  {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  std::string operator/(const std::string& name) const { return (path / name).string(); }
+  std::size_t entries() const
+  {
+    return std::size_t(
+        std::distance(std::filesystem::directory_iterator(path), std::filesystem::directory_iterator()));
+  }
+};
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = K::Point_3;

@@ -67,6 +67,57 @@ public:
     level_ = &original_->level(record.level);
   }
 
+  /// Same as above with the original's pyramid given instead of built, e.g. one read with
+  /// `read_pyramid_file()` (pyramid_io.h) that a previous run saved: the detector then costs
+  /// no pyramid build. `pyramid` must be the pyramid of `original` (same positions, bit for
+  /// bit, in the same vertex order, and the same faces) built with the settings the record
+  /// names: down to `Watermark_record::pyramid_coarse_vertices` (or asked for fewer and
+  /// stopped there), with its angles and the default weights. Every record made from one
+  /// original by one version of the library names the same pyramid, so one saved pyramid
+  /// serves them all.
+  /// The false-positive promise does not rest on the pyramid: whatever pyramid is used, the
+  /// key's bits are fair coins for a suspect that does not carry them.
+  /// \param np optional named parameters: `vertex_point_map` of `original` (default: internal
+  ///   point map).
+  /// 	hrows Record_error if `record` was not made from `original`, or `pyramid` is not the
+  ///   pyramid of `original` with the record's settings; Invalid_mesh_error for a mesh the
+  ///   pyramid cannot take.
+  template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
+  Watermark_detector(const TriangleMesh& original, const Watermark_record& record, Mesh_pyramid<Kernel> pyramid,
+                     const NamedParameters& np = CGAL::parameters::default_values())
+      : record_(record)
+  {
+    const auto vpm = internal::point_map_of(original, np);
+    internal::check_input_mesh(original, vpm);
+    if (!internal::is_original_of<Kernel>(original, record, np))
+      throw Record_error("cgal_wm: this record was not made from this original mesh (vertex count, faces or "
+                         "coordinates differ)");
+    const internal::Relaxation_options relaxation = internal::relaxation_options(np);
+    // The record names the level the pyramid reached; one asked for a lower level that
+    // stopped there made the same collapses.
+    Pyramid_settings expected;
+    expected.coarse_vertices = pyramid.settings().coarse_vertices;
+    expected.min_triangle_angle = record.min_triangle_angle;
+    expected.max_normal_change = record.max_normal_change;
+    expected.uniform_weights = relaxation.uniform;
+    expected.relax_boundary = relaxation.relax_boundary;
+    if (pyramid.settings() != expected || pyramid.coarse_vertex_count() != record.pyramid_coarse_vertices ||
+        pyramid.settings().coarse_vertices > record.pyramid_coarse_vertices)
+      throw Record_error("cgal_wm: the pyramid given was built with other settings than the record's "
+                         "(coarse level, angles or weights)");
+    if (internal::read_positions<TriangleMesh, decltype(vpm), Point_3>(original, vpm) != pyramid.original_positions())
+      throw Record_error("cgal_wm: the pyramid given was not built from this original (positions differ)");
+    try {
+      check_same_connectivity(pyramid, original);
+    } catch (const Mismatch_error&) {
+      throw Record_error("cgal_wm: the pyramid given was not built from this original (faces differ)");
+    }
+    original_ = std::make_shared<const internal::Watermark_original<Kernel>>(std::move(pyramid));
+    if (original_->pyramid().coarse_vertex_count() > record.level)
+      throw Record_error("cgal_wm: the original's pyramid does not reach the record's level");
+    level_ = &original_->level(record.level);
+  }
+
   /// Shares the pyramid and analysed levels of `embedder` (which marked the copies of
   /// `record`): no rebuild, so a model shop can test a leaked copy against every buyer's
   /// record cheaply.

@@ -56,10 +56,35 @@ struct Pyramid_analysis {
   std::vector<Vector_3> details;
 };
 
+/// \ingroup cgal_wm_pyramid
+/// The settings a `Mesh_pyramid` was built with: the named parameters of `build_pyramid()`
+/// as they were resolved (defaults filled in), kept with the pyramid so that a saved pyramid
+/// (pyramid_io.h) can be checked against the settings a caller expects.
+struct Pyramid_settings {
+  /// The coarse level asked for, as a vertex count (the pyramid may stop above it).
+  std::size_t coarse_vertices = 0;
+  double min_triangle_angle = defaults::min_triangle_angle; ///< `min_triangle_angle`, degrees
+  double max_normal_change = defaults::max_normal_change;   ///< `max_normal_change`, degrees
+  bool uniform_weights = false;                             ///< `uniform_weights`
+  bool relax_boundary = true;                               ///< `relax_boundary`
+
+  /// Field-by-field equality (the angles compared exactly).
+  friend bool operator==(const Pyramid_settings& a, const Pyramid_settings& b)
+  {
+    return a.coarse_vertices == b.coarse_vertices && a.min_triangle_angle == b.min_triangle_angle &&
+           a.max_normal_change == b.max_normal_change && a.uniform_weights == b.uniform_weights &&
+           a.relax_boundary == b.relax_boundary;
+  }
+  /// Negation of `==`.
+  friend bool operator!=(const Pyramid_settings& a, const Pyramid_settings& b) { return !(a == b); }
+};
+
 template <typename Kernel>
 class Mesh_pyramid;
 
 namespace internal {
+template <typename Kernel>
+struct Pyramid_file;
 template <typename Kernel, typename TriangleMesh, typename NamedParameters>
 Mesh_pyramid<Kernel> build_pyramid_impl(const TriangleMesh& tm, std::size_t coarse_vertices,
                                         const NamedParameters& np);
@@ -126,6 +151,8 @@ public:
   const std::vector<Face>& coarse_faces() const { return coarse_faces_; }
   /// The analysis of the input mesh down to the coarsest level, computed at build time.
   const Analysis& original_analysis() const { return original_analysis_; }
+  /// The settings the pyramid was built with.
+  const Pyramid_settings& settings() const { return settings_; }
 
   /// Number of steps between the input and `level`; throws `Mismatch_error` when the pyramid
   /// has no such level.
@@ -219,6 +246,7 @@ private:
 
   template <typename K, typename TM, typename NP>
   friend Mesh_pyramid<K> internal::build_pyramid_impl(const TM&, std::size_t, const NP&);
+  friend struct internal::Pyramid_file<Kernel>;
 
   std::size_t signal_steps(const std::vector<double>& values, std::size_t channels, std::size_t level) const
   {
@@ -250,6 +278,7 @@ private:
   std::vector<std::size_t> removal_step_; // step that removes each vertex; number_of_steps() if never
   internal::Pyramid_rows rows_;           // the collapse sequence and its weight rows
   Analysis original_analysis_;
+  Pyramid_settings settings_;
 };
 
 /// \ingroup cgal_wm_pyramid

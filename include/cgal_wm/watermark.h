@@ -14,6 +14,7 @@
 /// | extraction.h | `Extractor` (sign, differential), `extract_watermark_bits()` |
 /// | copy_alignment.h | `Copy_detection_options`, `fit_corresponding_similarity()`, `align_copy()` |
 /// | detection.h | `Detection_result`, `decide_watermark()`, `Watermark_detector`, `detect_watermark()` |
+/// | pyramid_io.h | `write_pyramid_file()`, `read_pyramid_file()`: an original's pyramid saved for later detections |
 
 #include <cgal_wm/copy_alignment.h>
 #include <cgal_wm/defaults.h>
@@ -21,6 +22,7 @@
 #include <cgal_wm/embedding.h>
 #include <cgal_wm/extraction.h>
 #include <cgal_wm/level_selection.h>
+#include <cgal_wm/pyramid_io.h>
 
 /// \defgroup cgal_wm_watermark Watermark
 /// Embedding, extraction and decision.

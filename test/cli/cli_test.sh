@@ -49,6 +49,63 @@ check "a message no level can carry is refused" test "$s" -eq 3
 check "saying how much fits" grep -q "at most [0-9]* bytes" "$work/err"
 check "and writing nothing" test ! -e "$work/toolong.off"
 
+# --pyramid: the first run builds the original's pyramid and saves it, the next reads it and
+# decides the same; a damaged or foreign file is an error and stays as it was
+d=(detect "$work/original.off" "$work/marked.off" --key k1 --record "$work/marked.off.wmrec" --json)
+s=$(status_of "$tool" "${d[@]}" --pyramid "$work/head.pyramid")
+check "detect --pyramid builds and detects" test "$s" -eq 0
+check "the pyramid file is written" test -s "$work/head.pyramid"
+check "JSON says it was built" grep -q '"pyramid_read":false' "$work/out"
+strip() { python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); [j.pop(k) for k in ("seconds","stage_seconds","pyramid_read")]; print(json.dumps(j, sort_keys=True))' "$1"; }
+built_json=$(strip "$work/out")
+pyr_sum=$(cksum <"$work/head.pyramid")
+s=$(status_of "$tool" "${d[@]}" --pyramid "$work/head.pyramid")
+check "detect --pyramid reads it and detects" test "$s" -eq 0
+check "JSON says it was read" grep -q '"pyramid_read":true' "$work/out"
+check "the same decision, bit for bit" test "$(strip "$work/out")" = "$built_json"
+check "the pyramid file is left as it was" test "$(cksum <"$work/head.pyramid")" = "$pyr_sum"
+cp "$work/head.pyramid" "$work/damaged.pyramid"
+printf 'x' | dd of="$work/damaged.pyramid" bs=1 seek=5000 conv=notrunc status=none
+damaged_sum=$(cksum <"$work/damaged.pyramid")
+s=$(status_of "$tool" "${d[@]}" --pyramid "$work/damaged.pyramid")
+check "a damaged pyramid file is an error" test "$s" -eq 3
+check "saying its digest does not match" grep -q "digest does not match" "$work/err"
+check "and it is not overwritten" test "$(cksum <"$work/damaged.pyramid")" = "$damaged_sum"
+s=$(status_of "$tool" "${d[@]}" --pyramid "$work/original.off")
+check "a mesh given as the pyramid file is an error" test "$s" -eq 3
+check "the original is untouched" test "$(cksum <"$work/original.off")" = "$orig_sum"
+s=$(status_of "$tool" detect "$work/original.off" "$work/long.off" --key k2 --record "$work/long.off.wmrec" --pyramid "$work/head.pyramid" --json)
+check "the saved pyramid serves another record of the same original" test "$s" -eq 0
+check "read, not rebuilt" grep -q '"pyramid_read":true' "$work/out"
+python3 -c 'import sys
+lines = open(sys.argv[1]).read().split("\n")
+out, nv = [], None
+for i, l in enumerate(lines):
+    f = l.split()
+    if nv is None and len(f) == 3 and i > 0 and f[0].isdigit(): nv = int(f[0]); out.append(l); start = i + 1; continue
+    if nv is not None and start <= i < start + nv: out.append(" ".join(str(2 * float(x)) for x in f)); continue
+    out.append(l)
+open(sys.argv[2], "w").write("\n".join(out))' "$work/original.off" "$work/twice.off"
+s=$(status_of "$tool" embed "$work/twice.off" "$work/twice-marked.off" --key k1 --quiet)
+check "a second original is embedded" test "$s" -eq 0
+s=$(status_of "$tool" detect "$work/twice.off" "$work/twice-marked.off" --key k1 --record "$work/twice-marked.off.wmrec" --pyramid "$work/head.pyramid")
+check "the pyramid of another original is refused" test "$s" -eq 3
+check "saying so" grep -q "not built from this original" "$work/err"
+s=$(status_of "$tool" "${d[@]}" --pyramid "$work")
+check "a directory as the pyramid file is an error" test "$s" -eq 3
+s=$(status_of "$tool" "${d[@]}" --pyramid "$work/no-such-dir/head.pyramid")
+check "an unwritable pyramid path fails before the work" test "$s" -eq 3
+s=$(status_of "$tool" embed "$work/original.off" "$work/shop.off" --key k3 --pyramid "$work/shop.pyramid" --json --quiet)
+check "embed --pyramid saves the pyramid with the outputs" test "$s" -eq 0 -a -s "$work/shop.pyramid"
+check "embed JSON names it" grep -q '"pyramid_file":"[^"]*shop.pyramid"' "$work/out"
+s=$(status_of "$tool" detect "$work/original.off" "$work/shop.off" --key k3 --record "$work/shop.off.wmrec" --pyramid "$work/shop.pyramid" --json)
+check "and detection reads it" test "$s" -eq 0
+check "read, not built" grep -q '"pyramid_read":true' "$work/out"
+s=$(status_of "$tool" embed "$work/original.off" "$work/shop2.off" --key k3 --pyramid "$work/original.off")
+check "embed refuses a pyramid path that is the original" test "$s" -eq 2
+check "the original is untouched" test "$(cksum <"$work/original.off")" = "$orig_sum"
+check "and writes nothing" test ! -e "$work/shop2.off"
+
 # refusals and errors: status >= 2, exactly one line on stderr, inputs untouched
 s=$(status_of "$tool" embed "$work/original.off" "$work/original.off" --key k1)
 check "OUTPUT == ORIGINAL refused" test "$s" -ge 2

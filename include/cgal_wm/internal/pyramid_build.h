@@ -135,18 +135,13 @@ struct Pyramid_working_mesh {
 
 // Collapses `w` down to `coarse_vertices` vertices (or until no collapse is allowed) with the
 // Garland-Heckbert half-edge collapses of docs/algorithm.md §3, recording every step in `rows`.
-template <typename NamedParameters>
-void record_collapses(Pyramid_working_mesh& w, std::size_t coarse_vertices, const NamedParameters& np,
-                      Pyramid_rows& rows)
+inline void record_collapses(Pyramid_working_mesh& w, const Pyramid_settings& settings, Pyramid_rows& rows)
 {
   namespace SMS = CGAL::Surface_mesh_simplification;
   using SM = Pyramid_working_mesh::Mesh;
-  using CGAL::parameters::choose_parameter;
-  using CGAL::parameters::get_parameter;
   SM& sm = w.mesh;
-  const Quality_filter filter(
-      choose_parameter(get_parameter(np, internal_np::min_triangle_angle), defaults::min_triangle_angle),
-      choose_parameter(get_parameter(np, internal_np::max_normal_change), defaults::max_normal_change));
+  const std::size_t coarse_vertices = settings.coarse_vertices;
+  const Quality_filter filter(settings.min_triangle_angle, settings.max_normal_change);
   const bool closed = CGAL::is_closed(sm); // collapses never open a closed mesh
   std::size_t current = num_vertices(sm);
   bool missed = false;
@@ -160,7 +155,8 @@ void record_collapses(Pyramid_working_mesh& w, std::size_t coarse_vertices, cons
   visitor.scratch = &scratch;
   visitor.current_vertices = &current;
   visitor.ids = w.ids;
-  visitor.options = relaxation_options(np);
+  visitor.options.uniform = settings.uniform_weights;
+  visitor.options.relax_boundary = settings.relax_boundary;
   visitor.options.may_have_border = !closed;
   visitor.missed_collapse = &missed;
   SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(gh).get_placement(placement).filter(filter).visitor(visitor));
@@ -185,8 +181,20 @@ Mesh_pyramid<Kernel> build_pyramid_impl(const TriangleMesh& tm, std::size_t coar
     throw Invalid_mesh_error("cgal_wm: the coarse level must have between 1 and " + std::to_string(N - 1) +
                              " vertices for this mesh of " + std::to_string(N) + " vertices (asked: " +
                              std::to_string(coarse_vertices) + ")");
+  {
+    using CGAL::parameters::choose_parameter;
+    using CGAL::parameters::get_parameter;
+    const Relaxation_options relaxation = relaxation_options(np);
+    pyr.settings_.coarse_vertices = coarse_vertices;
+    pyr.settings_.min_triangle_angle =
+        choose_parameter(get_parameter(np, internal_np::min_triangle_angle), defaults::min_triangle_angle);
+    pyr.settings_.max_normal_change =
+        choose_parameter(get_parameter(np, internal_np::max_normal_change), defaults::max_normal_change);
+    pyr.settings_.uniform_weights = relaxation.uniform;
+    pyr.settings_.relax_boundary = relaxation.relax_boundary;
+  }
   Pyramid_working_mesh w(pyr.original_, pyr.fine_faces_);
-  record_collapses(w, coarse_vertices, np, pyr.rows_);
+  record_collapses(w, pyr.settings_, pyr.rows_);
   pyr.coarse_faces_ = w.faces_by_id();
   pyr.removal_step_.assign(N, pyr.rows_.steps.size());
   for (std::size_t s = 0; s < pyr.rows_.steps.size(); ++s) pyr.removal_step_[pyr.rows_.steps[s].removed] = s;

@@ -39,13 +39,15 @@ public:
             parameters::min_triangle_angle(min_triangle_angle, parameters::max_normal_change(max_normal_change, np)))),
         min_triangle_angle_(min_triangle_angle), max_normal_change_(max_normal_change)
   {
-    const auto& pos = pyramid_.original_positions();
-    CGAL::Bbox_3 bb;
-    for (const auto& p : pos) bb += p.bbox();
-    largest_side_ = std::max({bb.xmax() - bb.xmin(), bb.ymax() - bb.ymin(), bb.zmax() - bb.zmin()});
-    diagonal_ = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
-                          CGAL::square(bb.zmax() - bb.zmin()));
-    digest_ = mesh_digest(pos, pyramid_.fine_faces());
+    measure();
+  }
+
+  // Takes a pyramid built before (e.g. read from a file); its settings give the filter.
+  explicit Watermark_original(Mesh_pyramid<Kernel>&& pyramid)
+      : pyramid_(std::move(pyramid)), min_triangle_angle_(pyramid_.settings().min_triangle_angle),
+        max_normal_change_(pyramid_.settings().max_normal_change)
+  {
+    measure();
   }
 
   const Mesh_pyramid<Kernel>& pyramid() const { return pyramid_; }
@@ -71,6 +73,17 @@ public:
   }
 
 private:
+  void measure()
+  {
+    const auto& pos = pyramid_.original_positions();
+    CGAL::Bbox_3 bb;
+    for (const auto& p : pos) bb += p.bbox();
+    largest_side_ = std::max({bb.xmax() - bb.xmin(), bb.ymax() - bb.ymin(), bb.zmax() - bb.zmin()});
+    diagonal_ = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
+                          CGAL::square(bb.zmax() - bb.zmin()));
+    digest_ = mesh_digest(pos, pyramid_.fine_faces());
+  }
+
   struct Slot {
     std::once_flag once;
     std::unique_ptr<const Watermark_level<Kernel>> level;

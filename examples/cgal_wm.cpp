@@ -290,7 +290,8 @@ int cmd_embed(const std::vector<std::string>& args)
       "open-loop", "the paper's open-loop embedding instead of the closed loop")(
       "record", po::value<std::string>(), "the record file (default: OUTPUT.wmrec)")(
       "pyramid", po::value<std::string>(),
-      "also save the original's pyramid to this file, for detect --pyramid (written with OUTPUT and the record)")(
+      "the original's pyramid, saved: read from this file when it exists (it must be ORIGINAL's, built for these "
+      "options), else built and saved there with OUTPUT and the record")(
       "json", "print one JSON object on stdout");
   po::positional_options_description pos;
   pos.add("original", 1).add("output", 1);
@@ -323,9 +324,16 @@ int cmd_embed(const std::vector<std::string>& args)
   // before the work: a run that cannot write its outputs fails in a moment, not after minutes
   cgal_wm::check_output_path(output, true);
   cgal_wm::check_output_path(record_path);
-  if (!pyramid_path.empty()) cgal_wm::check_output_path(pyramid_path);
+  const bool pyramid_read = !pyramid_path.empty() && fs::exists(fs::path(pyramid_path));
+  if (!pyramid_path.empty() && !pyramid_read) cgal_wm::check_output_path(pyramid_path);
   Progress progress(vm.count("quiet") > 0, mesh.number_of_vertices());
-  const auto embedder = progress.step("building the pyramid", [&] { return cgal_wm::Watermark_embedder<Kernel>(mesh, opt); });
+  const auto embedder =
+      pyramid_read ? progress.step("reading the pyramid from " + pyramid_path,
+                                   [&] {
+                                     return cgal_wm::Watermark_embedder<Kernel>(
+                                         mesh, cgal_wm::read_pyramid_file<Kernel>(pyramid_path), opt);
+                                   })
+                   : progress.step("building the pyramid", [&] { return cgal_wm::Watermark_embedder<Kernel>(mesh, opt); });
   auto result = progress.step("embedding", [&] {
     return vm.count("message") ? embedder.embed_message(key, vm["message"].as<std::string>()) : embedder.embed(key);
   });
@@ -338,7 +346,7 @@ int cmd_embed(const std::vector<std::string>& args)
   std::vector<cgal_wm::Output_file> outputs{
       {output, [&](std::ostream& os) { cgal_wm::write_mesh(os, ext, marked); }},
       {record_path, [&](std::ostream& os) { cgal_wm::write_record(os, result.record); }}};
-  if (!pyramid_path.empty())
+  if (!pyramid_path.empty() && !pyramid_read)
     outputs.push_back({pyramid_path, [&](std::ostream& os) { cgal_wm::write_pyramid(os, embedder.pyramid()); }});
   cgal_wm::write_files_atomically(outputs);
 
@@ -348,6 +356,7 @@ int cmd_embed(const std::vector<std::string>& args)
     j["output"] = output;
     j["record"] = record_path;
     j["pyramid_file"] = pyramid_path.empty() ? json(nullptr) : json(pyramid_path);
+    j["pyramid_read"] = pyramid_read;
     j["bits"] = r.bits;
     j["requested_bits"] = r.requested_bits;
     j["marked_vertices"] = r.marked.size();
@@ -371,7 +380,8 @@ int cmd_embed(const std::vector<std::string>& args)
               << "distortion: surface RMS " << dist.rms << ", max " << dist.max << ", vertex RMS " << r.rms
               << " of the bounding-box diagonal\n"
               << "wrote " << output << " and " << record_path
-              << (pyramid_path.empty() ? std::string() : " and " + pyramid_path) << " in " << clock.seconds() << " s\n";
+              << (pyramid_path.empty() || pyramid_read ? std::string() : " and " + pyramid_path) << " in "
+              << clock.seconds() << " s\n";
   }
   return 0;
 }

@@ -41,12 +41,14 @@ using Fingerprint_mesh = CGAL::Surface_mesh<Fingerprint_kernel::Point_3>;
 inline const char* fingerprint_usage()
 {
   return "usage: cgal_wm fingerprint ORIGINAL --keys FILE --out-dir DIR [--jobs N] [--shard I/N]\n"
-         "                           [--bits N] [--strength A | --rms R] [--threshold T] [--quiet]\n"
+         "                           [--bits N] [--strength A | --rms R] [--threshold T] [--pyramid FILE]\n"
+         "                           [--quiet]\n"
          "  --keys FILE     one key per line (- for standard input); every line a key, none empty, no repeats\n"
          "  --out-dir DIR   where copy-DIGEST.EXT and copy-DIGEST.EXT.wmrec go (EXT: ORIGINAL's); must exist\n"
          "  --jobs N        threads, 1 to 1024 (default 1)\n"
          "  --shard I/N     only the keys whose line index (from 0) is I modulo N (default 0/1)\n"
-         "  --bits, --strength, --rms, --threshold   as for embed (defaults 250, 0.08, none, 0.03)\n"
+         "  --bits, --strength, --rms, --threshold   as for embed (defaults 250, 0.08, none, 0.03)\n"         "  --pyramid FILE  the original's pyramid, saved: read when FILE exists, else built and saved there\n"
+         "                  (shards and later runs then skip the build)\n"
          "  --quiet         no progress on stderr\n"
          "Prints a JSON summary on stdout; exits 0 when every selected copy is written or was already\n"
          "finished, 2 on a usage error, 3 when any copy failed.\n";
@@ -57,7 +59,7 @@ struct Fingerprint_usage_error : std::runtime_error {
 };
 
 struct Fingerprint_request {
-  std::string original, keys, out_dir;
+  std::string original, keys, out_dir, pyramid;
   std::size_t jobs = 1, shard = 0, shards = 1;
   cgal_wm::Embedding_options options;
   bool quiet = false;
@@ -96,6 +98,7 @@ inline Fingerprint_request parse_fingerprint_request(const std::vector<std::stri
     else if (a == "--strength") r.options.strength = real(a, value(i), 0., 1., true);
     else if (a == "--rms") r.options.target_rms = real(a, value(i), 0., 0.1, true);
     else if (a == "--threshold") r.options.threshold = real(a, value(i), 0., 0.5, false);
+    else if (a == "--pyramid") r.pyramid = value(i);
     else if (a == "--quiet") r.quiet = true;
     else if (a == "--shard") {
       const std::string& t = value(i);
@@ -254,6 +257,8 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
   const std::string ext = cgal_wm::internal::file_extension(r.original);
   // a directory where no copy can be written fails now, not after the pyramid
   cgal_wm::check_output_path((fs::path(r.out_dir) / ("copy" + ext)).string(), true);
+  const bool pyramid_read = !r.pyramid.empty() && fs::exists(fs::path(r.pyramid));
+  if (!r.pyramid.empty() && !pyramid_read) cgal_wm::check_output_path(r.pyramid);
 
   std::vector<Fingerprint_copy> copies(keys.size());
   std::vector<std::string> mesh_paths(keys.size());
@@ -270,9 +275,16 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
   }
   double pyramid_seconds = 0., copy_seconds = 0.;
   if (!todo.empty()) {
-    if (!r.quiet) std::cerr << "cgal_wm: fingerprint: building the pyramid for " << todo.size() << " copies...\n";
+    if (!r.quiet)
+      std::cerr << "cgal_wm: fingerprint: " << (pyramid_read ? "reading" : "building") << " the pyramid for "
+                << todo.size() << " copies...\n";
     auto t = std::chrono::steady_clock::now();
-    const cgal_wm::Watermark_embedder<Fingerprint_kernel> embedder(original, r.options);
+    using Embedder = cgal_wm::Watermark_embedder<Fingerprint_kernel>;
+    const Embedder embedder = pyramid_read
+                                  ? Embedder(original, cgal_wm::read_pyramid_file<Fingerprint_kernel>(r.pyramid), r.options)
+                                  : Embedder(original, r.options);
+    // written atomically: shards that save it at the same time leave one whole file
+    if (!r.pyramid.empty() && !pyramid_read) cgal_wm::write_pyramid_file(r.pyramid, embedder.pyramid());
     pyramid_seconds = since(t);
     t = std::chrono::steady_clock::now();
     run_fingerprint_jobs(embedder, original, keys, todo, mesh_paths, copies, r);
@@ -295,6 +307,8 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
                       {"shard", {r.shard, r.shards}}, {"selected", selected.size()}, {"written", written},
                       {"skipped", skipped}, {"failed", failed}, {"jobs", r.jobs}, {"pyramid_seconds", pyramid_seconds},
                       {"copy_seconds", copy_seconds},
+                      {"pyramid_file", r.pyramid.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.pyramid)},
+                      {"pyramid_read", pyramid_read && !todo.empty()},
                       {"copies_per_second", copy_seconds > 0. ? double(written + failed) / copy_seconds : 0.},
                       {"seconds", since(t0)}, {"copies", list}};
   std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << std::endl;

@@ -220,7 +220,7 @@ TEST_CASE("detect_watermark and detect_copy use the record's original, and anoth
   CHECK_THROWS_AS(cgal_wm::detect_watermark(moved, suspect, marked.record, "owner"), cgal_wm::Record_error);
 }
 
-TEST_CASE("a detector from a saved pyramid decides as one that builds it, and only for its original",
+TEST_CASE("a detector or embedder from a saved pyramid works as one that builds it, and only for its original",
           "[detection][pyramid_io]")
 {
   const Mesh m = test::load("head");
@@ -250,10 +250,25 @@ TEST_CASE("a detector from a saved pyramid decides as one that builds it, and on
     CHECK(b.informed_filter == a.informed_filter);
   }
 
+  // an embedder from the saved pyramid marks bit for bit as the one that built it
+  const cgal_wm::Watermark_embedder<K> from_file(m, load());
+  const auto again = from_file.embed("owner");
+  CHECK(again.positions == copy.positions);
+  CHECK(again.record.marked.size() == copy.record.marked.size());
+  CHECK(again.record.level == copy.record.level);
+  CHECK(from_file.levels() == embedder.levels());
+  cgal_wm::Embedding_options coarse;
+  coarse.coarse_vertices = 100;
+  CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(m, load(), coarse), cgal_wm::Mismatch_error);
+  cgal_wm::Embedding_options angles;
+  angles.min_triangle_angle = 5.;
+  CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(m, load(), angles), cgal_wm::Mismatch_error);
+
   // another original, other settings, another mesh's pyramid
   Mesh moved = m;
   cgal_wm::add_uniform_noise(moved, 1e-4, 1);
   CHECK_THROWS_AS(cgal_wm::Watermark_detector<K>(moved, copy.record, load()), cgal_wm::Record_error);
+  CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(moved, load()), cgal_wm::Mismatch_error);
   const auto other_level = cgal_wm::build_pyramid(m, copy.record.pyramid_coarse_vertices + 1,
                                                   cgal_wm::parameters::min_triangle_angle(
                                                       copy.record.min_triangle_angle,

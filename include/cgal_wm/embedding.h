@@ -69,21 +69,46 @@ public:
                               const NamedParameters& np = CGAL::parameters::default_values())
       : options_(options)
   {
-    if (!(options.strength > 0.) || !(options.threshold >= 0.) || options.target_rms < 0.)
-      throw Error("cgal_wm: strength must be positive, threshold and target RMS non-negative");
-    internal::check_input_mesh(original, internal::point_map_of(original, np));
-    const std::size_t n = static_cast<std::size_t>(std::distance(vertices(original).first, vertices(original).second));
-    if (n < defaults::min_mesh_vertices)
-      throw Invalid_mesh_error("cgal_wm: a mesh of fewer than " + std::to_string(defaults::min_mesh_vertices) +
-                               " vertices cannot carry a watermark");
-    const Level_ladder ladder = watermark_level_ladder(n, options.coarse_vertices);
+    const Level_ladder ladder =
+        watermark_level_ladder(checked_vertex_count(original, options, np), options.coarse_vertices);
     original_ = std::make_shared<const internal::Watermark_original<Kernel>>(
         original, ladder.pyramid_vertices, options.min_triangle_angle, options.max_normal_change, np);
-    const std::size_t reached = pyramid().coarse_vertex_count();
-    for (std::size_t l : ladder.levels)
-      if (l >= reached) ladder_.push_back(l);
-    if (ladder_.empty()) ladder_.push_back(reached);
-    responses_ = std::make_shared<const internal::Response_store<Kernel>>(options.threshold * original_->largest_side());
+    set_ladder(ladder);
+  }
+
+  /// Same as above with the pyramid of `original` given instead of built, e.g. one read with
+  /// `read_pyramid_file()` (pyramid_io.h): the embedder then marks exactly as the one above
+  /// would, without the build. `pyramid` must be that of `original` (positions bit for bit,
+  /// vertex order, faces), with the angles of `options` and the weights of `np`, and reach
+  /// the level the build above would reach: built for the level `options` ask (see
+  /// `watermark_level_ladder()`), or for another when it stopped above both.
+  /// \throws Mismatch_error if it is not; otherwise as above.
+  template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
+  Watermark_embedder(const TriangleMesh& original, Mesh_pyramid<Kernel> pyramid,
+                     const Embedding_options& options = Embedding_options(),
+                     const NamedParameters& np = CGAL::parameters::default_values())
+      : options_(options)
+  {
+    const Level_ladder ladder =
+        watermark_level_ladder(checked_vertex_count(original, options, np), options.coarse_vertices);
+    const auto vpm = internal::point_map_of(original, np);
+    const Pyramid_settings& st = pyramid.settings();
+    const internal::Relaxation_options relaxation = internal::relaxation_options(np);
+    if (st.min_triangle_angle != options.min_triangle_angle || st.max_normal_change != options.max_normal_change ||
+        st.uniform_weights != relaxation.uniform || st.relax_boundary != relaxation.relax_boundary)
+      throw Mismatch_error("cgal_wm: the pyramid given was built with other angles or weights than these options");
+    // A build asked for `q` makes a prefix of one collapse sequence and stops at `q` or where
+    // no collapse is left: the pyramid given (asked for st.coarse_vertices, reaching r) is the
+    // one a build for `q` makes when it stopped at q, or stopped early above both.
+    const std::size_t q = ladder.pyramid_vertices, r = pyramid.coarse_vertex_count();
+    if (!(r == q || (r > q && r > st.coarse_vertices)))
+      throw Mismatch_error("cgal_wm: the pyramid given reaches level " + std::to_string(r) + ", these options build to " +
+                           std::to_string(q));
+    if (internal::read_positions<TriangleMesh, decltype(vpm), Point_3>(original, vpm) != pyramid.original_positions())
+      throw Mismatch_error("cgal_wm: the pyramid given was not built from this original (positions differ)");
+    check_same_connectivity(pyramid, original);
+    original_ = std::make_shared<const internal::Watermark_original<Kernel>>(std::move(pyramid));
+    set_ladder(ladder);
   }
 
   /// The pyramid of the original.
@@ -152,6 +177,31 @@ public:
   /// \endcond
 
 private:
+  // The checks both constructors make of their input; the vertex count of `original`.
+  template <typename TriangleMesh, typename NamedParameters>
+  static std::size_t checked_vertex_count(const TriangleMesh& original, const Embedding_options& options,
+                                          const NamedParameters& np)
+  {
+    if (!(options.strength > 0.) || !(options.threshold >= 0.) || options.target_rms < 0.)
+      throw Error("cgal_wm: strength must be positive, threshold and target RMS non-negative");
+    internal::check_input_mesh(original, internal::point_map_of(original, np));
+    const std::size_t n = static_cast<std::size_t>(std::distance(vertices(original).first, vertices(original).second));
+    if (n < defaults::min_mesh_vertices)
+      throw Invalid_mesh_error("cgal_wm: a mesh of fewer than " + std::to_string(defaults::min_mesh_vertices) +
+                               " vertices cannot carry a watermark");
+    return n;
+  }
+
+  // The ladder's levels the pyramid reaches (its coarsest if none), and the response store.
+  void set_ladder(const Level_ladder& ladder)
+  {
+    const std::size_t reached = pyramid().coarse_vertex_count();
+    for (std::size_t l : ladder.levels)
+      if (l >= reached) ladder_.push_back(l);
+    if (ladder_.empty()) ladder_.push_back(reached);
+    responses_ = std::make_shared<const internal::Response_store<Kernel>>(options_.threshold * original_->largest_side());
+  }
+
   struct Choice : Vertex_selection {
     const Watermark_level<Kernel>* level = nullptr;
     double threshold = 0.; // T of the selection, in units of the largest side

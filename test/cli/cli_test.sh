@@ -101,6 +101,16 @@ check "embed JSON names it" grep -q '"pyramid_file":"[^"]*shop.pyramid"' "$work/
 s=$(status_of "$tool" detect "$work/original.off" "$work/shop.off" --key k3 --record "$work/shop.off.wmrec" --pyramid "$work/shop.pyramid" --json)
 check "and detection reads it" test "$s" -eq 0
 check "read, not built" grep -q '"pyramid_read":true' "$work/out"
+shop_sum=$(cksum <"$work/shop.pyramid")
+s=$(status_of "$tool" embed "$work/original.off" "$work/shop-again.off" --key k3 --pyramid "$work/shop.pyramid" --json --quiet)
+check "embed --pyramid reads an existing file" test "$s" -eq 0
+check "embed JSON says it was read" grep -q '"pyramid_read":true' "$work/out"
+check "the same marked copy, bit for bit" cmp -s "$work/shop.off" "$work/shop-again.off"
+check "the pyramid file is not rewritten" test "$(cksum <"$work/shop.pyramid")" = "$shop_sum"
+s=$(status_of "$tool" embed "$work/original.off" "$work/shop-coarse.off" --key k3 --coarse 100 --pyramid "$work/shop.pyramid")
+check "a pyramid built for other options is refused by embed" test "$s" -eq 3
+check "saying which level it reaches" grep -q "reaches level" "$work/err"
+check "and nothing is written" test ! -e "$work/shop-coarse.off"
 s=$(status_of "$tool" embed "$work/original.off" "$work/shop2.off" --key k3 --pyramid "$work/original.off")
 check "embed refuses a pyramid path that is the original" test "$s" -eq 2
 check "the original is untouched" test "$(cksum <"$work/original.off")" = "$orig_sum"

@@ -42,12 +42,15 @@ check "--quiet prints no progress" test ! -s "$work/err"
 check "three threads give the serial copies" diff -r "$work/serial" "$work/parallel"
 
 # shards: 0/2 and 1/2 together are the whole run
-s=$(status_of "$tool" fingerprint "$model" --keys "$work/keys" --out-dir "$work/shards" --shard 0/2 --quiet)
+s=$(status_of "$tool" fingerprint "$model" --keys "$work/keys" --out-dir "$work/shards" --shard 0/2 --quiet --pyramid "$work/model.pyramid")
 check "shard 0/2 exits 0" test "$s" -eq 0
+check "shard 0/2 saves the pyramid" test -s "$work/model.pyramid"
+check "and says it built it" grep -q '"pyramid_read":false' "$work/out"
 check "shard 0/2 writes two copies" grep -q '"written":2' "$work/out"
 check "shard 0/2 takes the keys of even index" grep -q '"index":2' "$work/out"
-s=$(status_of "$tool" fingerprint "$model" --keys "$work/keys" --out-dir "$work/shards" --shard 1/2 --quiet)
+s=$(status_of "$tool" fingerprint "$model" --keys "$work/keys" --out-dir "$work/shards" --shard 1/2 --quiet --pyramid "$work/model.pyramid")
 check "shard 1/2 writes the other two" grep -q '"written":2' "$work/out"
+check "from the saved pyramid" grep -q '"pyramid_read":true' "$work/out"
 check "the shards together are the serial run" diff -r "$work/serial" "$work/shards"
 
 # resumption: a finished run skips everything and builds no pyramid; a damaged record is redone

@@ -79,7 +79,7 @@ public:
   /// key's bits are fair coins for a suspect that does not carry them.
   /// \param np optional named parameters: `vertex_point_map` of `original` (default: internal
   ///   point map).
-  /// 	hrows Record_error if `record` was not made from `original`, or `pyramid` is not the
+  /// \throws Record_error if `record` was not made from `original`, or `pyramid` is not the
   ///   pyramid of `original` with the record's settings; Invalid_mesh_error for a mesh the
   ///   pyramid cannot take.
   template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
@@ -87,31 +87,21 @@ public:
                      const NamedParameters& np = CGAL::parameters::default_values())
       : record_(record)
   {
-    const auto vpm = internal::point_map_of(original, np);
-    internal::check_input_mesh(original, vpm);
+    internal::check_input_mesh(original, internal::point_map_of(original, np));
     if (!internal::is_original_of<Kernel>(original, record, np))
       throw Record_error("cgal_wm: this record was not made from this original mesh (vertex count, faces or "
                          "coordinates differ)");
-    const internal::Relaxation_options relaxation = internal::relaxation_options(np);
+    try {
+      internal::check_pyramid_of(pyramid, original, record.min_triangle_angle, record.max_normal_change, np);
+    } catch (const Mismatch_error& e) {
+      throw Record_error(e.what());
+    }
     // The record names the level the pyramid reached; one asked for a lower level that
     // stopped there made the same collapses.
-    Pyramid_settings expected;
-    expected.coarse_vertices = pyramid.settings().coarse_vertices;
-    expected.min_triangle_angle = record.min_triangle_angle;
-    expected.max_normal_change = record.max_normal_change;
-    expected.uniform_weights = relaxation.uniform;
-    expected.relax_boundary = relaxation.relax_boundary;
-    if (pyramid.settings() != expected || pyramid.coarse_vertex_count() != record.pyramid_coarse_vertices ||
+    if (pyramid.coarse_vertex_count() != record.pyramid_coarse_vertices ||
         pyramid.settings().coarse_vertices > record.pyramid_coarse_vertices)
-      throw Record_error("cgal_wm: the pyramid given was built with other settings than the record's "
-                         "(coarse level, angles or weights)");
-    if (internal::read_positions<TriangleMesh, decltype(vpm), Point_3>(original, vpm) != pyramid.original_positions())
-      throw Record_error("cgal_wm: the pyramid given was not built from this original (positions differ)");
-    try {
-      check_same_connectivity(pyramid, original);
-    } catch (const Mismatch_error&) {
-      throw Record_error("cgal_wm: the pyramid given was not built from this original (faces differ)");
-    }
+      throw Record_error("cgal_wm: the pyramid given reaches level " + std::to_string(pyramid.coarse_vertex_count()) +
+                         ", the record's " + std::to_string(record.pyramid_coarse_vertices));
     original_ = std::make_shared<const internal::Watermark_original<Kernel>>(std::move(pyramid));
     if (original_->pyramid().coarse_vertex_count() > record.level)
       throw Record_error("cgal_wm: the original's pyramid does not reach the record's level");

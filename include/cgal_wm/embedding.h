@@ -91,22 +91,15 @@ public:
   {
     const Level_ladder ladder =
         watermark_level_ladder(checked_vertex_count(original, options, np), options.coarse_vertices);
-    const auto vpm = internal::point_map_of(original, np);
-    const Pyramid_settings& st = pyramid.settings();
-    const internal::Relaxation_options relaxation = internal::relaxation_options(np);
-    if (st.min_triangle_angle != options.min_triangle_angle || st.max_normal_change != options.max_normal_change ||
-        st.uniform_weights != relaxation.uniform || st.relax_boundary != relaxation.relax_boundary)
-      throw Mismatch_error("cgal_wm: the pyramid given was built with other angles or weights than these options");
+    internal::check_pyramid_of(pyramid, original, options.min_triangle_angle, options.max_normal_change, np);
     // A build asked for `q` makes a prefix of one collapse sequence and stops at `q` or where
-    // no collapse is left: the pyramid given (asked for st.coarse_vertices, reaching r) is the
-    // one a build for `q` makes when it stopped at q, or stopped early above both.
-    const std::size_t q = ladder.pyramid_vertices, r = pyramid.coarse_vertex_count();
-    if (!(r == q || (r > q && r > st.coarse_vertices)))
+    // no collapse is left: the pyramid given (asked for c, reaching r) is the one a build for
+    // `q` makes when it stopped at q, or stopped early above both.
+    const std::size_t q = ladder.pyramid_vertices, r = pyramid.coarse_vertex_count(),
+                      c = pyramid.settings().coarse_vertices;
+    if (!(r == q || (r > q && r > c)))
       throw Mismatch_error("cgal_wm: the pyramid given reaches level " + std::to_string(r) + ", these options build to " +
                            std::to_string(q));
-    if (internal::read_positions<TriangleMesh, decltype(vpm), Point_3>(original, vpm) != pyramid.original_positions())
-      throw Mismatch_error("cgal_wm: the pyramid given was not built from this original (positions differ)");
-    check_same_connectivity(pyramid, original);
     original_ = std::make_shared<const internal::Watermark_original<Kernel>>(std::move(pyramid));
     set_ladder(ladder);
   }

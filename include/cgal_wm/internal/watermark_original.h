@@ -7,6 +7,7 @@
 // Watermark_embedder and Watermark_detector hold it through a shared pointer; it is immutable
 // but for the level cache, which is safe to use from several threads.
 
+#include <cgal_wm/exceptions.h>
 #include <cgal_wm/level_selection.h>
 #include <cgal_wm/pyramid.h>
 #include <cgal_wm/record.h>
@@ -107,6 +108,30 @@ bool is_original_of(const TriangleMesh& tm, const Watermark_record& record, cons
   const auto pos = read_positions<TriangleMesh, decltype(vpm), typename Kernel::Point_3>(tm, vpm);
   const auto fs = read_faces(tm, make_vertex_indices(tm));
   return pos.size() == record.vertices && fs.size() == record.faces && mesh_digest(pos, fs) == record.original_digest;
+}
+
+// Checks that `pyramid` (e.g. read from a file) is the pyramid of `tm`, positions read through
+// the `vertex_point_map` of `np`: built with these angles and the weights `np` asks for, from
+// the same positions (bit for bit, in the same vertex order) and faces. Which level it must
+// reach is for the caller to check.
+// \throws Mismatch_error naming the first difference.
+template <typename Kernel, typename TriangleMesh, typename NamedParameters>
+void check_pyramid_of(const Mesh_pyramid<Kernel>& pyramid, const TriangleMesh& tm, double min_triangle_angle,
+                      double max_normal_change, const NamedParameters& np)
+{
+  const Pyramid_settings& st = pyramid.settings();
+  const Relaxation_options relaxation = relaxation_options(np);
+  if (st.min_triangle_angle != min_triangle_angle || st.max_normal_change != max_normal_change ||
+      st.uniform_weights != relaxation.uniform || st.relax_boundary != relaxation.relax_boundary)
+    throw Mismatch_error("cgal_wm: the pyramid given was built with other angles or weights");
+  const auto vpm = point_map_of(tm, np);
+  if (read_positions<TriangleMesh, decltype(vpm), typename Kernel::Point_3>(tm, vpm) != pyramid.original_positions())
+    throw Mismatch_error("cgal_wm: the pyramid given was not built from this original (positions differ)");
+  try {
+    check_same_connectivity(pyramid, tm);
+  } catch (const Mismatch_error&) {
+    throw Mismatch_error("cgal_wm: the pyramid given was not built from this original (faces differ)");
+  }
 }
 
 // The pyramid's original as a mesh of type `TriangleMesh`, vertex i the pyramid's vertex i.

@@ -5,6 +5,7 @@
 
 #include "attack_command.h"
 #include "fingerprint_command.h"
+#include "pyramid_option.h"
 
 #include <cgal_wm/attacks.h>
 #include <cgal_wm/internal/parse_number.h>
@@ -324,16 +325,14 @@ int cmd_embed(const std::vector<std::string>& args)
   // before the work: a run that cannot write its outputs fails in a moment, not after minutes
   cgal_wm::check_output_path(output, true);
   cgal_wm::check_output_path(record_path);
-  const bool pyramid_read = !pyramid_path.empty() && fs::exists(fs::path(pyramid_path));
-  if (!pyramid_path.empty() && !pyramid_read) cgal_wm::check_output_path(pyramid_path);
+  const cgal_wm_cli::Pyramid_option pyramid(pyramid_path);
   Progress progress(vm.count("quiet") > 0, mesh.number_of_vertices());
+  using Embedder = cgal_wm::Watermark_embedder<Kernel>;
   const auto embedder =
-      pyramid_read ? progress.step("reading the pyramid from " + pyramid_path,
-                                   [&] {
-                                     return cgal_wm::Watermark_embedder<Kernel>(
-                                         mesh, cgal_wm::read_pyramid_file<Kernel>(pyramid_path), opt);
-                                   })
-                   : progress.step("building the pyramid", [&] { return cgal_wm::Watermark_embedder<Kernel>(mesh, opt); });
+      progress.step(pyramid.read() ? "reading the pyramid from " + pyramid_path : "building the pyramid", [&] {
+        return pyramid.make<Kernel>([&](auto p) { return Embedder(mesh, std::move(p), opt); },
+                                    [&] { return Embedder(mesh, opt); });
+      });
   auto result = progress.step("embedding", [&] {
     return vm.count("message") ? embedder.embed_message(key, vm["message"].as<std::string>()) : embedder.embed(key);
   });
@@ -346,7 +345,7 @@ int cmd_embed(const std::vector<std::string>& args)
   std::vector<cgal_wm::Output_file> outputs{
       {output, [&](std::ostream& os) { cgal_wm::write_mesh(os, ext, marked); }},
       {record_path, [&](std::ostream& os) { cgal_wm::write_record(os, result.record); }}};
-  if (!pyramid_path.empty() && !pyramid_read)
+  if (pyramid.to_save()) // in the same atomic set as the copy and its record
     outputs.push_back({pyramid_path, [&](std::ostream& os) { cgal_wm::write_pyramid(os, embedder.pyramid()); }});
   cgal_wm::write_files_atomically(outputs);
 
@@ -355,8 +354,7 @@ int cmd_embed(const std::vector<std::string>& args)
     json j;
     j["output"] = output;
     j["record"] = record_path;
-    j["pyramid_file"] = pyramid_path.empty() ? json(nullptr) : json(pyramid_path);
-    j["pyramid_read"] = pyramid_read;
+    pyramid.add_to(j);
     j["bits"] = r.bits;
     j["requested_bits"] = r.requested_bits;
     j["marked_vertices"] = r.marked.size();
@@ -380,7 +378,7 @@ int cmd_embed(const std::vector<std::string>& args)
               << "distortion: surface RMS " << dist.rms << ", max " << dist.max << ", vertex RMS " << r.rms
               << " of the bounding-box diagonal\n"
               << "wrote " << output << " and " << record_path
-              << (pyramid_path.empty() || pyramid_read ? std::string() : " and " + pyramid_path) << " in "
+              << (pyramid.to_save() ? " and " + pyramid_path : std::string()) << " in "
               << clock.seconds() << " s\n";
   }
   return 0;
@@ -518,22 +516,15 @@ int cmd_detect(const std::vector<std::string>& args)
   }
   Progress progress(vm.count("quiet") > 0, original.number_of_vertices());
   // The pyramid: read from --pyramid when that file exists, else built (and then saved there).
-  const std::string pyramid_path = vm.count("pyramid") ? vm["pyramid"].as<std::string>() : std::string();
-  const bool pyramid_read = !pyramid_path.empty() && fs::exists(fs::path(pyramid_path));
-  if (!pyramid_path.empty() && !pyramid_read) cgal_wm::check_output_path(pyramid_path);
-  auto detector = pyramid_read
-                      ? progress.step("reading the original's pyramid from " + pyramid_path,
-                                      [&] {
-                                        return cgal_wm::Watermark_detector<Kernel>(
-                                            original, record, cgal_wm::read_pyramid_file<Kernel>(pyramid_path));
-                                      })
-                      : progress.step("rebuilding the original's pyramid",
-                                      [&] { return cgal_wm::Watermark_detector<Kernel>(original, record); });
-  if (!pyramid_path.empty() && !pyramid_read) cgal_wm::write_pyramid_file(pyramid_path, detector.pyramid());
-  auto pyramid_json = [&](json& j) {
-    j["pyramid_file"] = pyramid_path.empty() ? json(nullptr) : json(pyramid_path);
-    j["pyramid_read"] = pyramid_read;
-  };
+  const cgal_wm_cli::Pyramid_option pyramid(vm.count("pyramid") ? vm["pyramid"].as<std::string>() : std::string());
+  using Detector = cgal_wm::Watermark_detector<Kernel>;
+  auto detector = progress.step(pyramid.read() ? "reading the original's pyramid from " + pyramid.path()
+                                               : "rebuilding the original's pyramid",
+                                [&] {
+                                  return pyramid.make<Kernel>([&](auto p) { return Detector(original, record, std::move(p)); },
+                                                              [&] { return Detector(original, record); });
+                                });
+  pyramid.save(detector.pyramid());
   detector.set_statistic(statistic);
   // a suspect read as a point set is tested as one
   auto detect = [&](const Mesh& mesh, const std::vector<Kernel::Point_3>& points) {
@@ -546,7 +537,7 @@ int cmd_detect(const std::vector<std::string>& args)
       json j = detection_json(d, pfa, dropped);
       j["suspect_repairs"] = repaired.empty() ? json(nullptr) : json(repaired);
       j["suspect_point_set"] = !first_points.empty();
-      pyramid_json(j);
+      pyramid.add_to(j);
       j["seconds"] = clock.seconds();
       print_json(j);
     } else {
@@ -593,7 +584,7 @@ int cmd_detect(const std::vector<std::string>& args)
     j["suspects"] = suspects.size();
     j["suspects_detected"] = detected;
     j["suspects_not_tested"] = failed;
-    pyramid_json(j);
+    pyramid.add_to(j);
     j["results"] = results;
     j["seconds"] = clock.seconds();
     print_json(j);

@@ -10,6 +10,8 @@
 #ifndef CGAL_WM_EXAMPLES_FINGERPRINT_COMMAND_H
 #define CGAL_WM_EXAMPLES_FINGERPRINT_COMMAND_H
 
+#include "pyramid_option.h"
+
 #include <cgal_wm/internal/parse_number.h>
 #include <cgal_wm/internal/sha256.h>
 #include <cgal_wm/io.h>
@@ -257,8 +259,7 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
   const std::string ext = cgal_wm::internal::file_extension(r.original);
   // a directory where no copy can be written fails now, not after the pyramid
   cgal_wm::check_output_path((fs::path(r.out_dir) / ("copy" + ext)).string(), true);
-  const bool pyramid_read = !r.pyramid.empty() && fs::exists(fs::path(r.pyramid));
-  if (!r.pyramid.empty() && !pyramid_read) cgal_wm::check_output_path(r.pyramid);
+  const Pyramid_option pyramid(r.pyramid);
 
   std::vector<Fingerprint_copy> copies(keys.size());
   std::vector<std::string> mesh_paths(keys.size());
@@ -276,15 +277,15 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
   double pyramid_seconds = 0., copy_seconds = 0.;
   if (!todo.empty()) {
     if (!r.quiet)
-      std::cerr << "cgal_wm: fingerprint: " << (pyramid_read ? "reading" : "building") << " the pyramid for "
+      std::cerr << "cgal_wm: fingerprint: " << (pyramid.read() ? "reading" : "building") << " the pyramid for "
                 << todo.size() << " copies...\n";
     auto t = std::chrono::steady_clock::now();
     using Embedder = cgal_wm::Watermark_embedder<Fingerprint_kernel>;
-    const Embedder embedder = pyramid_read
-                                  ? Embedder(original, cgal_wm::read_pyramid_file<Fingerprint_kernel>(r.pyramid), r.options)
-                                  : Embedder(original, r.options);
+    const Embedder embedder =
+        pyramid.make<Fingerprint_kernel>([&](auto p) { return Embedder(original, std::move(p), r.options); },
+                                         [&] { return Embedder(original, r.options); });
     // written atomically: shards that save it at the same time leave one whole file
-    if (!r.pyramid.empty() && !pyramid_read) cgal_wm::write_pyramid_file(r.pyramid, embedder.pyramid());
+    pyramid.save(embedder.pyramid());
     pyramid_seconds = since(t);
     t = std::chrono::steady_clock::now();
     run_fingerprint_jobs(embedder, original, keys, todo, mesh_paths, copies, r);
@@ -307,10 +308,9 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
                       {"shard", {r.shard, r.shards}}, {"selected", selected.size()}, {"written", written},
                       {"skipped", skipped}, {"failed", failed}, {"jobs", r.jobs}, {"pyramid_seconds", pyramid_seconds},
                       {"copy_seconds", copy_seconds},
-                      {"pyramid_file", r.pyramid.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.pyramid)},
-                      {"pyramid_read", pyramid_read && !todo.empty()},
                       {"copies_per_second", copy_seconds > 0. ? double(written + failed) / copy_seconds : 0.},
                       {"seconds", since(t0)}, {"copies", list}};
+  pyramid.add_to(j, !todo.empty());
   std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << std::endl;
   return failed ? 3 : 0;
 }

@@ -5,7 +5,10 @@
 // Builds the pyramid of MESH (optionally Loop-subdivided K times first) down to
 // COARSE_VERTICES (default: a tenth of the vertices) and, in the same run and on a copy of the
 // same mesh, plain CGAL edge_collapse to the same vertex count with the same Garland-Heckbert
-// cost and half-edge placement. Prints one JSON object; times are medians over R runs.
+// cost and half-edge placement: once alone, and once also with the pyramid's collapse filter
+// (its default minimum angle and normal change), which makes the collapses the pyramid makes,
+// so that the second ratio is the cost of recording the pyramid on top of the collapses
+// themselves. Prints one JSON object; times are medians over R runs.
 
 #include <cgal_wm/pyramid.h>
 
@@ -51,7 +54,9 @@ struct Counting_visitor : SMS::Edge_collapse_visitor_base<Mesh> {
   void OnCollapsed(const SMS::Edge_profile<Mesh>&, Mesh::Vertex_index) { --*current; }
 };
 
-double plain_edge_collapse_seconds(const Mesh& input, std::size_t target)
+// Seconds of CGAL's edge_collapse on a copy of `input` down to `target` vertices, with the
+// pyramid's cost and placement and, when `filtered`, its collapse filter.
+double plain_edge_collapse_seconds(const Mesh& input, std::size_t target, bool filtered)
 {
   Mesh sm = input;
   std::size_t current = sm.number_of_vertices();
@@ -61,7 +66,11 @@ double plain_edge_collapse_seconds(const Mesh& input, std::size_t target)
   cgal_wm::internal::Vertex_count_stop stop{&current, target};
   Counting_visitor visitor;
   visitor.current = &current;
-  SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(gh).get_placement(placement).visitor(visitor));
+  const auto np = CGAL::parameters::get_cost(gh).get_placement(placement).visitor(visitor);
+  if (filtered)
+    SMS::edge_collapse(sm, stop, np.filter(cgal_wm::internal::Quality_filter()));
+  else
+    SMS::edge_collapse(sm, stop, np);
   return seconds_since(t0);
 }
 
@@ -85,7 +94,7 @@ int main(int argc, char** argv)
   const std::size_t coarse = positional.size() > 1 ? std::stoul(positional[1]) : std::max<std::size_t>(4, n / 10);
 
   return bench::run("bench_pyramid", [&] {
-    std::vector<double> build, collapse, synth;
+    std::vector<double> build, collapse, filtered, synth;
     double roundtrip = 0., memory = 0.;
     std::size_t reached = 0;
     const auto bb = CGAL::Polygon_mesh_processing::bbox(mesh);
@@ -105,7 +114,8 @@ int main(int argc, char** argv)
         for (std::size_t i = 0; i < orig.size(); ++i)
           roundtrip = std::max(roundtrip, std::sqrt(CGAL::squared_distance(orig[i], back[i])) / diag);
       }
-      collapse.push_back(plain_edge_collapse_seconds(mesh, reached));
+      collapse.push_back(plain_edge_collapse_seconds(mesh, reached, false));
+      filtered.push_back(plain_edge_collapse_seconds(mesh, reached, true));
     }
     nlohmann::json out;
     out["mesh"] = positional[0];
@@ -117,6 +127,8 @@ int main(int argc, char** argv)
     out["build_seconds"] = median(build);
     out["edge_collapse_seconds"] = median(collapse);
     out["ratio"] = median(build) / median(collapse);
+    out["filtered_edge_collapse_seconds"] = median(filtered);
+    out["ratio_to_filtered"] = median(build) / median(filtered);
     out["synthesis_seconds"] = median(synth);
     out["roundtrip_error"] = roundtrip;
     out["peak_memory_mb"] = memory;

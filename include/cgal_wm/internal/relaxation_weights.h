@@ -106,10 +106,6 @@ inline std::vector<char>& scratch_flags()
   return flags;
 }
 
-// Relaxation weights of vertex v (docs/algorithm.md §2), written into `row` (cleared first).
-// `scratch` is reused storage for the per-vertex numerators. On return `row` holds
-// (neighbour, weight) pairs that sum to one; a vertex without any usable difference gets the
-
 // Weights of a border vertex v along its border polygon (border_in: a border halfedge
 // pointing to v): 1-D non-uniform second differences centred at v and at its two border
 // neighbours, coefficients 2/(La(La+Lb)), -2/(La Lb), 2/(Lb(La+Lb)). Accumulates the

@@ -39,6 +39,8 @@ include(CMakePackageConfigHelpers)
 
 find_package(CGAL REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# the embedder's caches take locks and registration can search on several threads
+find_package(Threads REQUIRED)
 include(CGAL_Eigen3_support)
 if(NOT TARGET CGAL::Eigen3_support)
   message(FATAL_ERROR
@@ -53,7 +55,7 @@ add_library(cgal_wm::cgal_wm ALIAS cgal_wm)
 target_include_directories(cgal_wm INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cgal_wm INTERFACE CGAL::CGAL CGAL::Eigen3_support)
+target_link_libraries(cgal_wm INTERFACE CGAL::CGAL CGAL::Eigen3_support Threads::Threads)
 target_compile_features(cgal_wm INTERFACE cxx_std_17)
 
 # Warning flags for the programs built here (tests, examples, benchmarks).

@@ -1,6 +1,6 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
 //
-// bench_detection MESH [--loop K] [--repeat R] [--keep F]
+// bench_detection MESH [--loop K] [--repeat R] [--keep F] [--jobs N]
 //
 // Detection of an attacked copy, stage by stage. MESH (optionally Loop-subdivided K times
 // first; fandisk.off with --loop 2 has 103k vertices) is marked with the default embedding;
@@ -12,7 +12,11 @@
 // stage, measured in the same run. The embedder's pyramid is also saved once to a file in the
 // system's temporary directory (removed at the end), and each run reads it back as
 // `cgal_wm detect --pyramid` does (read, digest, checks, then the detector from it), so that
-// the cost of a detection with a saved pyramid stands beside the build.
+// the cost of a detection with a saved pyramid stands beside the build. With --jobs N > 1,
+// every run also detects with N registration threads, right after the serial detection (with
+// the detector read from the file, whose caches are as cold as the built one's), and
+// the JSON adds those medians (`median_seconds_threaded`), the serial-over-threaded ratio of
+// the registration and whether the threaded result equals the serial one bit for bit.
 
 #include "bench_util.h"
 
@@ -38,18 +42,19 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Mesh = CGAL::Surface_mesh<K::Point_3>;
 
 namespace {
-const char* const usage_line = "usage: bench_detection MESH [--loop K] [--repeat R] [--keep F]\n";
+const char* const usage_line = "usage: bench_detection MESH [--loop K] [--repeat R] [--keep F] [--jobs N]\n";
 }
 
 int main(int argc, char** argv)
 {
-  std::size_t loop = 0, repeat = 3;
+  std::size_t loop = 0, repeat = 3, jobs = 1;
   double keep = 0.5;
   bench::Command_line cl("bench_detection", usage_line);
   cl.integer("--loop", loop, 0, 6, "  --loop K    Loop-subdivide the mesh K times first (default 0, at most 6)\n")
       .integer("--repeat", repeat, 1, 999999999, "  --repeat R  detections timed, medians reported (default 3)\n")
       .real("--keep", keep, 0., 1., "a fraction in (0, 1]",
-            "  --keep F    fraction of the vertices the simplification keeps (default 0.5)\n");
+            "  --keep F    fraction of the vertices the simplification keeps (default 0.5)\n")
+      .integer("--jobs", jobs, 1, 1024, "  --jobs N    also detect with N registration threads (default 1: serial only)\n");
   return cl.run(argc, argv, [&](const std::vector<std::string>& positional) {
     Mesh original;
     cgal_wm::read_triangle_mesh(positional[0], original);
@@ -82,8 +87,11 @@ int main(int argc, char** argv)
     const double write_seconds = bench::seconds_since(t0);
 
     std::vector<double> build, load, registration, resampling, extraction, total, correlation;
+    std::vector<double> registration_threaded, resampling_threaded, extraction_threaded, total_threaded;
+    cgal_wm::Copy_detection_options threaded;
+    threaded.registration_parameters.threads = unsigned(jobs);
     cgal_wm::Detection_result last;
-    bool same = true;
+    bool same = true, threaded_same = true;
     for (std::size_t run = 0; run < repeat; ++run) {
       t0 = std::chrono::steady_clock::now();
       const cgal_wm::Watermark_detector<K> detector(original, marked.record);
@@ -99,6 +107,18 @@ int main(int argc, char** argv)
       resampling.push_back(last.resampling_seconds);
       extraction.push_back(last.extraction_seconds);
       correlation.push_back(last.correlation);
+      if (jobs > 1) {
+        t0 = std::chrono::steady_clock::now();
+        // the detector read from the file: its level caches are as cold as the serial run's
+        const auto t = loaded.detect_copy(original, suspect, key, cgal_wm::defaults::max_false_positive_rate, threaded);
+        total_threaded.push_back(bench::seconds_since(t0));
+        registration_threaded.push_back(t.registration_seconds);
+        resampling_threaded.push_back(t.resampling_seconds);
+        extraction_threaded.push_back(t.extraction_seconds);
+        threaded_same = threaded_same && t.correlation == last.correlation && t.p_value == last.p_value &&
+                        t.registration_residual == last.registration_residual && t.matched == last.matched &&
+                        t.projected == last.projected && t.missing == last.missing;
+      }
     }
 
     nlohmann::json out;
@@ -121,6 +141,16 @@ int main(int argc, char** argv)
                              {"extraction", bench::median(extraction)},
                              {"detect_copy_total", bench::median(total)}};
     out["detection_over_build"] = bench::median(total) / bench::median(build);
+    out["jobs"] = jobs;
+    if (jobs > 1) {
+      out["median_seconds_threaded"] = {{"registration", bench::median(registration_threaded)},
+                                        {"resampling", bench::median(resampling_threaded)},
+                                        {"extraction", bench::median(extraction_threaded)},
+                                        {"detect_copy_total", bench::median(total_threaded)}};
+      out["registration_serial_over_threaded"] = bench::median(registration) / bench::median(registration_threaded);
+      out["threaded_detection_over_build"] = bench::median(total_threaded) / bench::median(build);
+      out["threaded_same_result"] = threaded_same;
+    }
     out["saved_pyramid_over_build"] = bench::median(load) / bench::median(build);
     out["saved_pyramid_same_rows"] = same;
     out["correlation"] = last.correlation;

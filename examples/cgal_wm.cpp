@@ -465,7 +465,7 @@ void print_detection(const cgal_wm::Detection_result& d, double pfa, std::size_t
 int cmd_detect(const std::vector<std::string>& args)
 {
   const std::string usage = "cgal_wm detect ORIGINAL SUSPECT... (--key-file FILE | --key KEY) --record FILE [--max-pfa P] "
-                            "[--statistic S] [--pyramid FILE] [--json]";
+                            "[--statistic S] [--pyramid FILE] [--jobs N] [--json]";
   po::options_description o("detect options (the key may also come from the environment variable CGAL_WM_KEY)");
   o.add_options()("original", po::value<std::string>()->required(), "the original (unmarked) mesh")(
       "suspect", po::value<std::vector<std::string>>()->required(),
@@ -481,6 +481,8 @@ int cmd_detect(const std::vector<std::string>& args)
       "pyramid", po::value<std::string>(),
       "the original's pyramid, saved: read from this file when it exists (it must be ORIGINAL's, with the "
       "record's settings), else built and saved there for the next run")(
+      "jobs", po::value<std::string>(),
+      "threads of the registration, 1 to 1024 (default 1); the result does not depend on it")(
       "json", "print one JSON object on stdout");
   po::positional_options_description pos;
   pos.add("original", 1).add("suspect", -1);
@@ -488,6 +490,7 @@ int cmd_detect(const std::vector<std::string>& args)
   cgal_wm::Copy_detection_options copy_options;
   copy_options.registration = !vm.count("no-registration");
   copy_options.resampling = !vm.count("no-resampling");
+  if (vm.count("jobs")) copy_options.registration_parameters.threads = unsigned(count_option(vm, "detect", "jobs", 1, 1024));
   const double pfa = real_option(vm, "detect", "max-pfa", 0., 1., true, true);
   const std::string key = read_key(vm, "detect");
   cgal_wm::Detection_statistic statistic;

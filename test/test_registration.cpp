@@ -81,6 +81,34 @@ TEST_CASE("the registration of a fixed cropped, moved copy is pinned bit for bit
   }
 }
 
+TEST_CASE("registration on several threads gives the serial result bit for bit", "[registration][threads]")
+{
+  // The screening, the trials and the refinement's searches split their items among the
+  // threads; each item is computed alone and the results are combined in order, so neither the
+  // transform nor the residual may move in any bit, whatever the thread count.
+  const Mesh m = test::load("elephant");
+  const double diag = test::diagonal(m);
+  const Mesh suspect = test_geometry::cropped_moved(m, diag);
+  auto hash = [](const cgal_wm::Registration_result& r) {
+    std::vector<double> v(r.transform.rotation.data(), r.transform.rotation.data() + 9);
+    for (int i = 0; i < 3; ++i) v.push_back(r.transform.translation[i]);
+    v.insert(v.end(), {r.transform.scale, r.residual, double(r.iterations)});
+    return test_geometry::hash_doubles(v);
+  };
+  const auto serial = cgal_wm::register_suspect(m, suspect);
+  REQUIRE(serial.residual <= 1e-6);
+  for (unsigned threads : {1u, 2u, 3u, 7u}) {
+    const auto r = cgal_wm::register_suspect(m, suspect, cgal_wm::parameters::number_of_threads(threads));
+    INFO(threads << " threads: residual " << r.residual << " against " << serial.residual);
+    CHECK(hash(r) == hash(serial));
+  }
+  // and on a point set, whose registration runs the same stages
+  std::vector<Point> points(suspect.points().begin(), suspect.points().end());
+  const auto serial_points = cgal_wm::register_suspect_points(m, points);
+  const auto threaded_points = cgal_wm::register_suspect_points(m, points, cgal_wm::parameters::number_of_threads(2u));
+  CHECK(hash(threaded_points) == hash(serial_points));
+}
+
 TEST_CASE("an exact copy under a random similarity is recovered to 1e-6", "[registration]")
 {
   for (const std::string name : {"head", "elephant"}) check_recovers_random_similarities(name);

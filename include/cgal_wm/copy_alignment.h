@@ -45,7 +45,7 @@ struct Copy_detection_options {
   double correspondence_trim = registration_defaults.final_trim;
   /// The named parameters register_suspect() runs with on a suspect of another connectivity,
   /// field by field (`registration_parameters.trim`, ...; `iterations` is
-  /// `number_of_iterations`). Default `registration_defaults`.
+  /// `number_of_iterations`, `threads` is `number_of_threads`). Default `registration_defaults`.
   internal::Registration_settings registration_parameters = registration_defaults;
   /// The named parameters resample_onto_original() runs with, field by field. Default
   /// `resampling_defaults`.

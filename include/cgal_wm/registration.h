@@ -60,7 +60,8 @@ Registration_settings registration_settings(const NamedParameters& np)
           parameter_or(np, CGAL::internal_np::number_of_iterations, d.iterations),
           parameter_or(np, t::screening_iterations, d.screening_iterations), parameter_or(np, t::max_points, d.max_points),
           parameter_or(np, t::trial_points, d.trial_points), parameter_or(np, t::random_rotations, d.random_rotations),
-          parameter_or(np, t::screening_points, d.screening_points), parameter_or(np, t::candidates, d.candidates)};
+          parameter_or(np, t::screening_points, d.screening_points), parameter_or(np, t::candidates, d.candidates),
+          parameter_or(np, t::number_of_threads, d.threads)};
 }
 
 // Vertex positions (as doubles) and faces of a mesh, in the order of vertices() and faces().
@@ -85,21 +86,24 @@ Registration_result register_points(const Target& target, const std::vector<Eige
 
   const auto trial_used = strided_subset(ps, std::min(o.trial_points, o.max_points));
   const Icp_stage trial{&trial_used, Pairing::nearest_point, o.trim, s0, min_motion, o.trial_iterations};
+  std::vector<Similarity> tried(survivors.size());
+  std::vector<double> tried_e(survivors.size());
+  parallel_for(survivors.size(), o.threads, [&](std::size_t i) {
+    unsigned ran;
+    tried[i] = icp(target, starts[survivors[i]], trial, tried_e[i], ran);
+  });
   Similarity best;
   double best_e = std::numeric_limits<double>::infinity(), e;
-  unsigned ran;
-  for (std::size_t k : survivors) {
-    const Similarity T = icp(target, starts[k], trial, e, ran);
-    if (e < best_e) {
-      best_e = e;
-      best = T;
+  for (std::size_t i = 0; i < survivors.size(); ++i)
+    if (tried_e[i] < best_e) {
+      best_e = tried_e[i];
+      best = tried[i];
     }
-  }
 
   // refinement: point-to-plane steps, converged with the ranking trim first, then without the
   // farthest `final_trim` of the pairs
   const auto all_used = strided_subset(ps, o.max_points);
-  Icp_stage refine{&all_used, Pairing::nearest_point_and_normal, o.trim, s0, min_motion, o.iterations};
+  Icp_stage refine{&all_used, Pairing::nearest_point_and_normal, o.trim, s0, min_motion, o.iterations, o.threads};
   unsigned first = 0;
   best = icp(target, best, refine, e, first);
   refine.trim = o.final_trim;
@@ -168,6 +172,10 @@ Registration_result register_points(const Target& target, const std::vector<Eige
 ///   \cgalParamNBegin{max_points}
 ///     \cgalParamDescription{suspect vertices used at most (an evenly strided subset)}
 ///     \cgalParamDefault{20000}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{number_of_threads}
+///     \cgalParamDescription{threads of the screening\, the trials and the refinement's searches; the result does not depend on it}
+///     \cgalParamDefault{1}
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{tolerance}
 ///     \cgalParamDescription{a step moving the kept points by less than this fraction of the original's bounding-box diagonal (RMS) ends a stage}

@@ -166,6 +166,14 @@ check "attack --json reports the vertices left" grep -q '"vertices":' "$work/out
 s=$(status_of "$tool" detect "$work/original.off" "$work/moved.off" --key k1 --record "$work/marked.off.wmrec" --json)
 check "decimated, shuffled and moved copy detected" test "$s" -eq 0
 check "detect --json reports registration" grep -q '"registered":true' "$work/out"
+# threads change the time, not one digit of the result
+sed -E 's/"stage_seconds":\{[^}]*\}//; s/"seconds":[^,}]*//g' "$work/out" >"$work/serial.json"
+s=$(status_of "$tool" detect "$work/original.off" "$work/moved.off" --key k1 --record "$work/marked.off.wmrec" --json --jobs 3)
+check "detect --jobs 3 detects" test "$s" -eq 0
+sed -E 's/"stage_seconds":\{[^}]*\}//; s/"seconds":[^,}]*//g' "$work/out" >"$work/threaded.json"
+check "detect --jobs 3 prints the serial result" cmp -s "$work/serial.json" "$work/threaded.json"
+s=$(status_of "$tool" detect "$work/original.off" "$work/moved.off" --key k1 --record "$work/marked.off.wmrec" --jobs 0)
+check "detect --jobs 0 is a usage error" test "$s" -eq 2
 s=$(status_of "$tool" attack crop "$work/marked.off" "$work/cropped.off" --side y+)
 check "attack crop exits 0" test "$s" -eq 0
 s=$(status_of "$tool" detect "$work/original.off" "$work/cropped.off" --key k1 --record "$work/marked.off.wmrec" --json)

@@ -187,6 +187,7 @@ public:
         tree_(boost::counting_iterator<std::size_t>(0), boost::counting_iterator<std::size_t>(points.size()),
               typename Search::Tree::Splitter(), Traits(map_))
   {
+    tree_.build(); // now, so that concurrent searches share a finished tree
   }
 
   // Index of the point nearest to `q`. \pre the tree is not empty

@@ -9,6 +9,7 @@
 
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/geometry.h>
+#include <cgal_wm/internal/parallel.h>
 #include <cgal_wm/random.h>
 #include <cgal_wm/similarity.h>
 
@@ -30,6 +31,7 @@ struct Registration_settings {
   double trim = 0.1, final_trim = 0.5, tolerance = 1e-10;
   unsigned trial_iterations = 8, iterations = 100, screening_iterations = 6;
   std::size_t max_points = 20000, trial_points = 1500, random_rotations = 512, screening_points = 100, candidates = 8;
+  unsigned threads = 1;
 };
 
 // Area-weighted centroid and covariance of a triangle soup: exact second moments of the
@@ -149,7 +151,11 @@ public:
       : tm_(tm), vpm_(vpm), points_(point_vector(tm, vpm)), vertex_tree_(points_),
         faces_tree_(faces(tm).first, faces(tm).second, tm, vpm)
   {
+    // Both trees are finished here, so that concurrent searches only read them. The search
+    // tree's points are taken first, in the faces' order (as a lazy build would take them):
+    // build() reorders the primitives, and with them the start of searches at equal distance.
     faces_tree_.accelerate_distance_queries();
+    faces_tree_.build();
   }
   Registration_target(const Registration_target&) = delete; // the trees point into the members
   Registration_target& operator=(const Registration_target&) = delete;
@@ -180,20 +186,21 @@ private:
 // Pairs every point of `used` (moved by T) with its partner on the original and keeps all but
 // the `trim` fraction farthest apart (at least 3).
 // `hints`: one per point of `used`, the partners of the previous pairing (Registration_target::Hint).
+// The searches run on `threads` threads; the pairs do not depend on it.
 template <typename Target>
 Point_pairs pair_up(const Target& target, const std::vector<Eigen::Vector3d>& used, const Similarity& T,
-                    Pairing mode, double trim, std::vector<typename Target::Hint>& hints)
+                    Pairing mode, double trim, std::vector<typename Target::Hint>& hints, unsigned threads = 1)
 {
   const bool with_normals = mode == Pairing::nearest_point_and_normal;
   std::vector<Eigen::Vector3d> ys(used.size()), ns(with_normals ? used.size() : 0);
   std::vector<std::pair<double, std::size_t>> order(used.size());
-  Eigen::Vector3d unused_normal;
   hints.resize(used.size());
-  for (std::size_t i = 0; i < used.size(); ++i) {
+  parallel_for(used.size(), threads, [&](std::size_t i) {
     const Eigen::Vector3d x = T(used[i]);
+    Eigen::Vector3d unused_normal;
     target.partner(x, mode, ys[i], with_normals ? ns[i] : unused_normal, hints[i]);
     order[i] = {(x - ys[i]).squaredNorm(), i};
-  }
+  });
   const std::size_t keep = std::min(order.size(), std::max<std::size_t>(3, std::size_t(double(used.size()) * (1. - trim))));
   std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(keep - 1), order.end());
   Point_pairs p;
@@ -252,12 +259,13 @@ inline Similarity icp_step(const Similarity& T, const Point_pairs& p, Pairing mo
 
 // What an ICP run needs besides its start: the points, how they pair, the trim, the scale
 // estimate and the stopping rule (`min_motion`: RMS motion, in model units, below which a
-// step ends the run).
+// step ends the run), and the threads of its pairings.
 struct Icp_stage {
   const std::vector<Eigen::Vector3d>* used;
   Pairing mode;
   double trim, s0, min_motion;
   unsigned iterations;
+  unsigned threads = 1;
 };
 
 // At most `stage.iterations` ICP steps from T; a step that does not lower the energy, or
@@ -268,13 +276,13 @@ Similarity icp(const Target& target, Similarity T, const Icp_stage& stage, doubl
 {
   // each pairing starts from the last one's partners: successive steps move points little
   std::vector<typename Target::Hint> hints;
-  Point_pairs kept = pair_up(target, *stage.used, T, stage.mode, stage.trim, hints);
+  Point_pairs kept = pair_up(target, *stage.used, T, stage.mode, stage.trim, hints, stage.threads);
   energy = kept.energy;
   for (ran = 0; ran < stage.iterations; ++ran) {
     const Similarity next = icp_step(T, kept, stage.mode, stage.s0);
     double moved = 0.;
     for (const auto& x : kept.x) moved += (next(x) - T(x)).squaredNorm();
-    Point_pairs np = pair_up(target, *stage.used, next, stage.mode, stage.trim, hints);
+    Point_pairs np = pair_up(target, *stage.used, next, stage.mode, stage.trim, hints, stage.threads);
     const bool done = np.energy >= energy || std::sqrt(moved / double(kept.x.size())) < stage.min_motion;
     if (np.energy <= energy) {
       T = next;
@@ -288,7 +296,8 @@ Similarity icp(const Target& target, Similarity T, const Icp_stage& stage, doubl
 
 // Screening: a few rigid steps against the original's vertices from every start (updated in
 // place); returns the indices that go on, the identity (index 0) first and then the
-// `candidates` - 1 of lowest energy. With no more starts than candidates, all go on.
+// `candidates` - 1 of lowest energy. With no more starts than candidates, all go on. The
+// starts are screened on `o.threads` threads.
 template <typename Target>
 std::vector<std::size_t> screen_alignments(const Target& target, std::vector<Similarity>& starts,
                                            const std::vector<Eigen::Vector3d>& used, const Registration_settings& o,
@@ -297,12 +306,12 @@ std::vector<std::size_t> screen_alignments(const Target& target, std::vector<Sim
   std::vector<std::pair<double, std::size_t>> screened;
   if (starts.size() > o.candidates) {
     const Icp_stage stage{&used, Pairing::nearest_vertex, o.trim, s0, min_motion, o.screening_iterations};
-    for (std::size_t k = 0; k < starts.size(); ++k) {
-      double e;
+    screened.resize(starts.size());
+    parallel_for(starts.size(), o.threads, [&](std::size_t k) {
       unsigned ran;
-      starts[k] = icp(target, starts[k], stage, e, ran);
-      screened.emplace_back(e, k);
-    }
+      starts[k] = icp(target, starts[k], stage, screened[k].first, ran);
+      screened[k].second = k;
+    });
     // the identity always goes on (a copy in place must not lose to a lucky screening)
     std::sort(screened.begin() + 1, screened.end());
     screened.resize(std::max<std::size_t>(1, o.candidates));

@@ -13,10 +13,11 @@
 // system's temporary directory (removed at the end), and each run reads it back as
 // `cgal_wm detect --pyramid` does (read, digest, checks, then the detector from it), so that
 // the cost of a detection with a saved pyramid stands beside the build. With --jobs N > 1,
-// every run also detects with N registration threads, right after the serial detection (with
-// the detector read from the file, whose caches are as cold as the built one's), and
-// the JSON adds those medians (`median_seconds_threaded`), the serial-over-threaded ratio of
-// the registration and whether the threaded result equals the serial one bit for bit.
+// every run also detects with N threads of registration and resampling, right after the
+// serial detection (with the detector read from the file, whose caches are as cold as the
+// built one's), and the JSON adds those medians (`median_seconds_threaded`), the
+// serial-over-threaded ratios of both stages and whether the threaded result equals the
+// serial one bit for bit.
 
 #include "bench_util.h"
 
@@ -54,7 +55,7 @@ int main(int argc, char** argv)
       .integer("--repeat", repeat, 1, 999999999, "  --repeat R  detections timed, medians reported (default 3)\n")
       .real("--keep", keep, 0., 1., "a fraction in (0, 1]",
             "  --keep F    fraction of the vertices the simplification keeps (default 0.5)\n")
-      .integer("--jobs", jobs, 1, 1024, "  --jobs N    also detect with N registration threads (default 1: serial only)\n");
+      .integer("--jobs", jobs, 1, 1024, "  --jobs N    also detect with N threads (default 1: serial only)\n");
   return cl.run(argc, argv, [&](const std::vector<std::string>& positional) {
     Mesh original;
     cgal_wm::read_triangle_mesh(positional[0], original);
@@ -90,6 +91,7 @@ int main(int argc, char** argv)
     std::vector<double> registration_threaded, resampling_threaded, extraction_threaded, total_threaded;
     cgal_wm::Copy_detection_options threaded;
     threaded.registration_parameters.threads = unsigned(jobs);
+    threaded.resampling_parameters.threads = unsigned(jobs);
     cgal_wm::Detection_result last;
     bool same = true, threaded_same = true;
     for (std::size_t run = 0; run < repeat; ++run) {
@@ -148,6 +150,7 @@ int main(int argc, char** argv)
                                         {"extraction", bench::median(extraction_threaded)},
                                         {"detect_copy_total", bench::median(total_threaded)}};
       out["registration_serial_over_threaded"] = bench::median(registration) / bench::median(registration_threaded);
+      out["resampling_serial_over_threaded"] = bench::median(resampling) / bench::median(resampling_threaded);
       out["threaded_detection_over_build"] = bench::median(total_threaded) / bench::median(build);
       out["threaded_same_result"] = threaded_same;
     }

@@ -61,6 +61,15 @@ TEST_CASE("resampled positions of fixed copies are pinned bit for bit", "[resamp
     CHECK(rs.matched == pin.matched);
     CHECK(rs.projected == pin.projected);
     CHECK(rc.missing_count == pin.missing);
+    // the searches on several threads, the claims and the system settled in order: the same bits
+    for (unsigned threads : {2u, 3u}) {
+      const auto tc = cgal_wm::resample_onto_original(m, cropped, cgal_wm::parameters::number_of_threads(threads));
+      const auto ts = cgal_wm::resample_onto_original(m, test_geometry::noisy_simplified(m, 0.2 * mean_edge_length(m)),
+                                                      cgal_wm::parameters::number_of_threads(threads));
+      INFO(threads << " threads");
+      CHECK(resampling_hash(tc) == pin.cropped);
+      CHECK(resampling_hash(ts) == pin.simplified);
+    }
   }
 }
 

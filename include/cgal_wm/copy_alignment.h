@@ -47,8 +47,8 @@ struct Copy_detection_options {
   /// field by field (`registration_parameters.trim`, ...; `iterations` is
   /// `number_of_iterations`, `threads` is `number_of_threads`). Default `registration_defaults`.
   internal::Registration_settings registration_parameters = registration_defaults;
-  /// The named parameters resample_onto_original() runs with, field by field. Default
-  /// `resampling_defaults`.
+  /// The named parameters resample_onto_original() runs with, field by field (`threads` is
+  /// `number_of_threads`). Default `resampling_defaults`.
   internal::Resampling_settings resampling_parameters = resampling_defaults;
 };
 

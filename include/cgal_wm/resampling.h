@@ -42,7 +42,8 @@ Resampling_settings resampling_settings(const NamedParameters& np)
           parameter_or(np, t::neighborhood_match_fraction, d.neighborhood_match_fraction),
           parameter_or(np, t::missing_edges, d.missing_edges), parameter_or(np, t::deformation_weight, d.deformation_weight),
           parameter_or(np, t::tangential_weight, d.tangential_weight),
-          parameter_or(np, t::projection_rounds, d.projection_rounds), parameter_or(np, t::cg_iterations, d.cg_iterations)};
+          parameter_or(np, t::projection_rounds, d.projection_rounds), parameter_or(np, t::cg_iterations, d.cg_iterations),
+          parameter_or(np, t::number_of_threads, d.threads)};
 }
 
 } // namespace internal
@@ -114,6 +115,10 @@ struct Resampling_result {
 ///     \cgalParamDescription{conjugate-gradient iterations at most per round}
 ///     \cgalParamDefault{500}
 ///   \cgalParamNEnd
+///   \cgalParamNBegin{number_of_threads}
+///     \cgalParamDescription{threads of the nearest-vertex and nearest-point searches; the result does not depend on it}
+///     \cgalParamDefault{1}
+///   \cgalParamNEnd
 /// \cgalNamedParamsEnd
 /// \param np_suspect optional named parameters of the suspect:
 /// \cgalNamedParamsBegin
@@ -143,7 +148,7 @@ auto resample_onto_original(const TriangleMesh& original, const TriangleMesh& su
   const internal::Edge_lengths L = internal::edge_lengths(original, vim, po);
 
   internal::Vertex_matches m =
-      internal::match_nearest_vertices(po, ps, L, std::max(o.match_fraction, o.neighborhood_match_fraction));
+      internal::match_nearest_vertices(po, ps, L, std::max(o.match_fraction, o.neighborhood_match_fraction), o.threads);
   if (o.neighborhood_match_fraction > o.match_fraction)
     internal::confirm_loose_matches(m, internal::one_rings(original, vim),
                                     internal::one_rings(suspect, internal::make_vertex_indices(suspect)), L,
@@ -151,10 +156,13 @@ auto resample_onto_original(const TriangleMesh& original, const TriangleMesh& su
 
   internal::Face_tree<TriangleMesh, Vpm_suspect> surface(faces(suspect).first, faces(suspect).second, suspect,
                                                          vpm_suspect);
+  // finished here (search points first, as a lazy build takes them), so that concurrent
+  // searches only read the tree
   surface.accelerate_distance_queries();
+  surface.build();
   Resampling_result<Point> r;
   std::vector<char> fixed;
-  if (internal::project_unmatched(po, ps, m, surface, o.missing_edges * L.mean, r, fixed) > 0)
+  if (internal::project_unmatched(po, ps, m, surface, o.missing_edges * L.mean, r, fixed, o.threads) > 0)
     internal::relax_projected(po, L, fixed, surface, suspect, vpm_suspect, o, r.positions);
   return r;
 }
@@ -171,8 +179,8 @@ auto resample_onto_original(const TriangleMesh& original, const TriangleMesh& su
 /// \tparam PointRange a range of points of the original's point type
 /// \param original the mesh whose connectivity the result has
 /// \param points the registered suspect points
-/// \param np_original optional named parameters: `vertex_point_map` and
-///   `neighborhood_match_fraction` as for resample_onto_original()
+/// \param np_original optional named parameters: `vertex_point_map`,
+///   `neighborhood_match_fraction` and `number_of_threads` as for resample_onto_original()
 /// \throws Invalid_mesh_error for an original the library cannot take, or non-finite coordinates
 template <typename TriangleMesh, typename PointRange,
           typename NamedParametersOriginal = CGAL::parameters::Default_named_parameters>
@@ -197,7 +205,8 @@ auto match_points_onto_original(const TriangleMesh& original, const PointRange& 
   r.missing_count = po.size();
   if (ps.empty()) return r;
   const internal::Vertex_matches m =
-      internal::match_nearest_vertices(po, ps, internal::edge_lengths(original, vim, po), o.neighborhood_match_fraction);
+      internal::match_nearest_vertices(po, ps, internal::edge_lengths(original, vim, po), o.neighborhood_match_fraction,
+                                       o.threads);
   for (std::size_t i = 0; i < po.size(); ++i)
     if (m.claim[i] != internal::no_vertex) {
       r.positions[i] = ps[m.claim[i]];

@@ -34,7 +34,7 @@ CGAL_WM_GEOMETRY_NP(random_rotations)
 CGAL_WM_GEOMETRY_NP(screening_iterations)
 CGAL_WM_GEOMETRY_NP(screening_points)
 CGAL_WM_GEOMETRY_NP(candidates)
-// registration.h (threads of its searches)
+// registration.h and resampling.h (threads of their searches)
 CGAL_WM_GEOMETRY_NP(number_of_threads)
 // resampling.h
 CGAL_WM_GEOMETRY_NP(match_fraction)

@@ -8,6 +8,7 @@
 // the projected vertices with springs of the original's edge vectors.
 
 #include <cgal_wm/internal/geometry.h>
+#include <cgal_wm/internal/parallel.h>
 
 #include <Eigen/Sparse>
 
@@ -28,6 +29,7 @@ struct Resampling_settings {
   double match_fraction = 0.1, neighborhood_match_fraction = 0.5, missing_edges = 2.;
   double deformation_weight = 100., tangential_weight = 0.01;
   int projection_rounds = 1, cg_iterations = 500;
+  unsigned threads = 1;
 };
 
 // The original's edges by vertex index, with the mean length of the edges at each vertex and
@@ -82,18 +84,21 @@ std::size_t free_vertex_at_same_distance(const Indexed_point_tree<Point>& tree, 
 
 // Matching: every original vertex claims its nearest suspect vertex when it is closer than
 // `reach` of its mean incident edge length; a suspect vertex claimed twice goes to the closer
-// claim, unless a coincident copy of it is still free.
+// claim, unless a coincident copy of it is still free. The nearest vertices are found on
+// `threads` threads, the claims then settled in vertex order.
 template <typename Point>
 Vertex_matches match_nearest_vertices(const std::vector<Point>& po, const std::vector<Point>& ps,
-                                      const Edge_lengths& L, double reach)
+                                      const Edge_lengths& L, double reach, unsigned threads = 1)
 {
   const Indexed_point_tree<Point> tree(ps);
+  std::vector<std::size_t> nearest(po.size());
+  parallel_for(po.size(), threads, [&](std::size_t i) { nearest[i] = tree.nearest(po[i]); });
   Vertex_matches m;
   m.claim.assign(po.size(), no_vertex);
   m.distance.assign(po.size(), 0.);
   m.owner.assign(ps.size(), no_vertex);
   for (std::size_t i = 0; i < po.size(); ++i) {
-    std::size_t k = tree.nearest(po[i]);
+    std::size_t k = nearest[i];
     const double d = std::sqrt(CGAL::to_double(CGAL::squared_distance(ps[k], po[i])));
     if (!(d < reach * L.mean_incident[i])) continue;
     if (m.owner[k] != no_vertex && m.distance[m.owner[k]] <= d) {
@@ -133,14 +138,20 @@ inline void confirm_loose_matches(Vertex_matches& m, const std::vector<std::vect
 
 // Projection: matched vertices take the suspect's position; the others go to their nearest
 // point on the suspect, or are missing (original position kept) beyond `max_distance`.
-// `fixed` flags the matched and missing ones. Returns the number of projected vertices.
+// `fixed` flags the matched and missing ones. Returns the number of projected vertices. The
+// nearest points are found on `threads` threads.
 template <typename Point, typename Tree, typename Result>
 std::size_t project_unmatched(const std::vector<Point>& po, const std::vector<Point>& ps, const Vertex_matches& m,
-                              const Tree& surface, double max_distance, Result& r, std::vector<char>& fixed)
+                              const Tree& surface, double max_distance, Result& r, std::vector<char>& fixed,
+                              unsigned threads = 1)
 {
   r.positions = po;
   r.missing.assign(po.size(), 0);
   fixed.assign(po.size(), 0);
+  std::vector<Point> nearest(po.size());
+  parallel_for(po.size(), threads, [&](std::size_t i) {
+    if (m.claim[i] == no_vertex) nearest[i] = surface.closest_point(po[i]);
+  });
   for (std::size_t i = 0; i < po.size(); ++i) {
     if (m.claim[i] != no_vertex) {
       r.positions[i] = ps[m.claim[i]];
@@ -148,7 +159,7 @@ std::size_t project_unmatched(const std::vector<Point>& po, const std::vector<Po
       ++r.matched;
       continue;
     }
-    const Point c = surface.closest_point(po[i]);
+    const Point& c = nearest[i];
     if (std::sqrt(CGAL::to_double(CGAL::squared_distance(c, po[i]))) > max_distance) {
       r.missing[i] = 1;
       fixed[i] = 1;
@@ -164,19 +175,27 @@ std::size_t project_unmatched(const std::vector<Point>& po, const std::vector<Po
 // The data term of one relaxation round: for every free vertex (slot >= 0) at x, the weight
 // N = n nᵀ + t (I − n nᵀ) of its offset from its nearest point c on the suspect (n the face
 // normal there; N = I on a degenerate face), as triplets, and N c on the right-hand side.
+// The nearest points are found on `threads` threads, the terms then added in vertex order.
 template <typename Point, typename TriangleMesh, typename VertexPointMap, typename Tree>
 void add_projection_terms(const Eigen::VectorXd& x, const std::vector<std::ptrdiff_t>& slot, const Tree& surface,
                           const TriangleMesh& suspect, const VertexPointMap& vpm, double t,
-                          std::vector<Eigen::Triplet<double>>& trip, Eigen::VectorXd& rhs)
+                          std::vector<Eigen::Triplet<double>>& trip, Eigen::VectorXd& rhs, unsigned threads = 1)
 {
+  std::vector<Eigen::Vector3d> near(slot.size()), normal(slot.size());
+  parallel_for(slot.size(), threads, [&](std::size_t i) {
+    if (slot[i] < 0) return;
+    const Eigen::Index s = 3 * slot[i];
+    const auto hit = surface.closest_point_and_primitive(Point(x[s], x[s + 1], x[s + 2]));
+    near[i] = to_eigen(hit.first);
+    normal[i] = unit_face_normal(hit.second, suspect, vpm);
+  });
   for (std::size_t i = 0; i < slot.size(); ++i) {
     if (slot[i] < 0) continue;
     const Eigen::Index s = 3 * slot[i];
-    const auto hit = surface.closest_point_and_primitive(Point(x[s], x[s + 1], x[s + 2]));
-    const Eigen::Vector3d nrm = unit_face_normal(hit.second, suspect, vpm);
+    const Eigen::Vector3d& nrm = normal[i];
     Eigen::Matrix3d N = Eigen::Matrix3d::Identity();
     if (nrm.squaredNorm() > 0.) N = nrm * nrm.transpose() + t * (Eigen::Matrix3d::Identity() - nrm * nrm.transpose());
-    const Eigen::Vector3d b = N * to_eigen(hit.first);
+    const Eigen::Vector3d b = N * near[i];
     for (int u = 0; u < 3; ++u) {
       rhs[s + u] += b[u];
       for (int v = 0; v < 3; ++v)
@@ -227,7 +246,7 @@ void relax_projected(const std::vector<Point>& po, const Edge_lengths& L, const 
   for (int round = 0; round < std::max(1, o.projection_rounds); ++round) {
     std::vector<Eigen::Triplet<double>> trip;
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(size);
-    add_projection_terms<Point>(x, slot, surface, suspect, vpm, o.tangential_weight, trip, rhs);
+    add_projection_terms<Point>(x, slot, surface, suspect, vpm, o.tangential_weight, trip, rhs, o.threads);
     add_spring_terms(L, po, positions, slot, o.deformation_weight, trip, rhs);
     Eigen::SparseMatrix<double> A(size, size);
     A.setFromTriplets(trip.begin(), trip.end());

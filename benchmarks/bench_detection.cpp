@@ -13,10 +13,10 @@
 // system's temporary directory (removed at the end), and each run reads it back as
 // `cgal_wm detect --pyramid` does (read, digest, checks, then the detector from it), so that
 // the cost of a detection with a saved pyramid stands beside the build. With --jobs N > 1,
-// every run also detects with N threads of registration and resampling, right after the
-// serial detection (with the detector read from the file, whose caches are as cold as the
-// built one's), and the JSON adds those medians (`median_seconds_threaded`), the
-// serial-over-threaded ratios of both stages and whether the threaded result equals the
+// every run also detects with N threads of registration, resampling and extraction, right
+// after the serial detection (with the detector read from the file, whose caches are as cold
+// as the built one's), and the JSON adds those medians (`median_seconds_threaded`), the
+// serial-over-threaded ratios of the stages and whether the threaded result equals the
 // serial one bit for bit.
 
 #include "bench_util.h"
@@ -99,7 +99,8 @@ int main(int argc, char** argv)
       const cgal_wm::Watermark_detector<K> detector(original, marked.record);
       build.push_back(bench::seconds_since(t0));
       t0 = std::chrono::steady_clock::now();
-      const cgal_wm::Watermark_detector<K> loaded(original, marked.record, cgal_wm::read_pyramid_file<K>(pyramid_path));
+      cgal_wm::Watermark_detector<K> loaded(original, marked.record, cgal_wm::read_pyramid_file<K>(pyramid_path));
+      loaded.set_extraction_threads(unsigned(jobs));
       load.push_back(bench::seconds_since(t0));
       same = same && loaded.pyramid().number_of_rows() == detector.pyramid().number_of_rows();
       t0 = std::chrono::steady_clock::now();
@@ -151,6 +152,7 @@ int main(int argc, char** argv)
                                         {"detect_copy_total", bench::median(total_threaded)}};
       out["registration_serial_over_threaded"] = bench::median(registration) / bench::median(registration_threaded);
       out["resampling_serial_over_threaded"] = bench::median(resampling) / bench::median(resampling_threaded);
+      out["extraction_serial_over_threaded"] = bench::median(extraction) / bench::median(extraction_threaded);
       out["threaded_detection_over_build"] = bench::median(total_threaded) / bench::median(build);
       out["threaded_same_result"] = threaded_same;
     }

@@ -482,7 +482,7 @@ int cmd_detect(const std::vector<std::string>& args)
       "the original's pyramid, saved: read from this file when it exists (it must be ORIGINAL's, with the "
       "record's settings), else built and saved there for the next run")(
       "jobs", po::value<std::string>(),
-      "threads of the registration and the resampling, 1 to 1024 (default 1); the result does not depend on it")(
+      "threads of the registration, the resampling and the informed detector, 1 to 1024 (default 1); the result does not depend on it")(
       "json", "print one JSON object on stdout");
   po::positional_options_description pos;
   pos.add("original", 1).add("suspect", -1);
@@ -490,11 +490,9 @@ int cmd_detect(const std::vector<std::string>& args)
   cgal_wm::Copy_detection_options copy_options;
   copy_options.registration = !vm.count("no-registration");
   copy_options.resampling = !vm.count("no-resampling");
-  if (vm.count("jobs")) {
-    const auto jobs = unsigned(count_option(vm, "detect", "jobs", 1, 1024));
-    copy_options.registration_parameters.threads = jobs;
-    copy_options.resampling_parameters.threads = jobs;
-  }
+  const auto jobs = vm.count("jobs") ? unsigned(count_option(vm, "detect", "jobs", 1, 1024)) : 1u;
+  copy_options.registration_parameters.threads = jobs;
+  copy_options.resampling_parameters.threads = jobs;
   const double pfa = real_option(vm, "detect", "max-pfa", 0., 1., true, true);
   const std::string key = read_key(vm, "detect");
   cgal_wm::Detection_statistic statistic;
@@ -533,6 +531,7 @@ int cmd_detect(const std::vector<std::string>& args)
                                 });
   pyramid.save(detector.pyramid());
   detector.set_statistic(statistic);
+  detector.set_extraction_threads(jobs);
   // a suspect read as a point set is tested as one
   auto detect = [&](const Mesh& mesh, const std::vector<Kernel::Point_3>& points) {
     return points.empty() ? detector.detect_copy(original, mesh, key, pfa, copy_options)

@@ -658,3 +658,49 @@ TEST_CASE("the vertex reading: a Loop-subdivided copy read through Loop's mask, 
     }
   }
 }
+
+TEST_CASE("the informed readings on several threads are the serial ones bit for bit", "[informed][threads]")
+{
+  // The filter search gives each family to a thread and keeps the first minimum in family
+  // order; the vertex and surface readings split their nearest-point queries. Nothing of the
+  // observation may move in any bit, whatever the thread count.
+  using F = cgal_wm::Linear_filter;
+  const Marked_head h;
+  const auto& m = h.m;
+  const auto& marked = h.marked;
+  auto same = [](const cgal_wm::Informed_observation& a, const cgal_wm::Informed_observation& b) {
+    return a.y == b.y && a.filter.description() == b.filter.description() && a.residual_rms == b.residual_rms &&
+           a.present == b.present && a.similarity.scale == b.similarity.scale &&
+           a.similarity.rotation == b.similarity.rotation && a.similarity.translation == b.similarity.translation;
+  };
+  cgal_wm::Informed_detection_options serial, threaded;
+  // a copy the search must explain by a filter several steps deep, and one of other connectivity
+  const auto smoothed = filtered(h.e.pyramid(), marked.positions, F{F::taubin, 0.5, -0.53, 10});
+  Mesh loop_copy = with_positions(m, marked.positions);
+  const auto a = h.aligned(loop_copy, [](Mesh& c) { cgal_wm::subdivide(c, cgal_wm::Subdivision_scheme::loop); });
+  const auto base = cgal_wm::observe_informed(h.ref, smoothed, nullptr, serial);
+  REQUIRE(base.filter.steps > 1);
+  const auto base_resampled = cgal_wm::observe_informed(h.ref, a.positions, &a.missing, serial);
+  const auto base_matched = cgal_wm::observe_matched(h.ref, a.suspect_points, serial);
+  const auto base_surface = cgal_wm::observe_on_surface(h.ref, a.suspect_points, serial);
+  for (unsigned threads : {2u, 3u, 11u}) {
+    threaded.threads = threads;
+    INFO(threads << " threads; serial filter " << base.filter.description());
+    CHECK(same(cgal_wm::observe_informed(h.ref, smoothed, nullptr, threaded), base));
+    CHECK(same(cgal_wm::observe_informed(h.ref, a.positions, &a.missing, threaded), base_resampled));
+    CHECK(same(cgal_wm::observe_matched(h.ref, a.suspect_points, threaded), base_matched));
+    CHECK(same(cgal_wm::observe_on_surface(h.ref, a.suspect_points, threaded), base_surface));
+  }
+  // and through the detector
+  cgal_wm::Watermark_detector<K> det(h.e, marked.record);
+  Mesh sub = with_positions(m, marked.positions);
+  cgal_wm::subdivide(sub, cgal_wm::Subdivision_scheme::loop);
+  const auto d1 = det.detect_copy(sub, "owner");
+  det.set_extraction_threads(3);
+  CHECK(det.extraction_threads() == 3);
+  const auto d3 = det.detect_copy(sub, "owner");
+  CHECK(d3.p_value == d1.p_value);
+  CHECK(d3.informed_z == d1.informed_z);
+  CHECK(d3.surface_z == d1.surface_z);
+  CHECK(d3.informed_filter == d1.informed_filter);
+}

@@ -40,8 +40,9 @@ namespace cgal_wm {
 ///
 /// Thread safety: everything the sign test needs is computed in the constructors; the informed
 /// detector's reference is built on its first use under `std::call_once`. The `detect`
-/// functions are const and may run in several threads at once. `set_extractor()` and
-/// `set_statistic()` are not synchronised: call them before sharing the detector.
+/// functions are const and may run in several threads at once. `set_extractor()`,
+/// `set_statistic()` and `set_extraction_threads()` are not synchronised: call them before
+/// sharing the detector.
 template <typename Kernel = CGAL::Exact_predicates_inexact_constructions_kernel>
 class Watermark_detector {
 public:
@@ -137,6 +138,13 @@ public:
   Detection_statistic statistic() const { return statistic_; }
   /// Decides on `s` instead (not synchronised, like set_extractor()).
   void set_statistic(Detection_statistic s) { statistic_ = s; }
+  /// Threads of the informed detector's filter search and surface reading
+  /// (`Informed_detection_options::threads`). Default 1.
+  unsigned extraction_threads() const { return extraction_threads_; }
+  /// Runs them on `n` threads (at least 1); the result does not depend on it (not
+  /// synchronised, like set_extractor()). Registration and resampling take theirs from
+  /// `Copy_detection_options`.
+  void set_extraction_threads(unsigned n) { extraction_threads_ = std::max(1u, n); }
 
   /// Tests positions in the original's connectivity and vertex order for the watermark of
   /// `key`, at false-positive rate `max_false_positive_rate`. Vertices flagged in `missing`
@@ -243,6 +251,7 @@ private:
   {
     Informed_detection_options o;
     o.max_false_positive_rate = pfa;
+    o.threads = extraction_threads_;
     const Informed_reference<Kernel>& ref = informed_reference();
     Informed_observation obs = observe_informed(ref, suspect, missing, o);
     if (surface) { // the vertex reading replaces the resampled one when it explains the copy better
@@ -297,6 +306,7 @@ private:
   const Watermark_level<Kernel>* level_ = nullptr;
   std::optional<Extractor> extractor_;
   Detection_statistic statistic_ = defaults::statistic;
+  unsigned extraction_threads_ = 1;
   std::shared_ptr<Informed_cache> informed_ = std::make_shared<Informed_cache>();
 };
 
@@ -316,6 +326,7 @@ Detection_result detect_configured(const TriangleMesh& original, const Watermark
   Watermark_detector<Kernel> detector(original, record, np);
   detector.set_extractor(choose_parameter(get_parameter(np, internal_np::extractor), detector.extractor()));
   detector.set_statistic(choose_parameter(get_parameter(np, internal_np::statistic), detector.statistic()));
+  detector.set_extraction_threads(choose_parameter(get_parameter(np, internal_np::number_of_threads), 1u));
   Copy_detection_options o;
   o.registration = choose_parameter(get_parameter(np, internal_np::registration), o.registration);
   o.resampling = choose_parameter(get_parameter(np, internal_np::resampling), o.resampling);
@@ -362,6 +373,10 @@ Detection_result detect_configured(const TriangleMesh& original, const Watermark
 ///   \cgalParamNBegin{the parameters of register_suspect() and resample_onto_original() (`trim`\, `match_fraction`\, ...)}
 ///     \cgalParamDescription{passed to those stages (Copy_detection_options)}
 ///     \cgalParamDefault{`registration_defaults`\, `resampling_defaults`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{number_of_threads}
+///     \cgalParamDescription{threads of registration\, resampling and the informed detector's filter search and surface reading (`Watermark_detector::set_extraction_threads()`); the result does not depend on it}
+///     \cgalParamDefault{1}
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{extractor}
 ///     \cgalParamType{`cgal_wm::Extractor`}

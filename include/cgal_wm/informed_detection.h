@@ -33,6 +33,7 @@
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/geometry.h>
 #include <cgal_wm/internal/linear_filters.h>
+#include <cgal_wm/internal/parallel.h>
 #include <cgal_wm/payload.h>
 #include <cgal_wm/pyramid.h>
 #include <cgal_wm/random.h>
@@ -103,6 +104,11 @@ struct Informed_detection_options {
   double surface_outlier_factor = 6.;
   /// Decision: detected when the p-value is at most this. Default 1e-6.
   double max_false_positive_rate = 1e-6;
+  /// Threads of the filter search (one family each), of observe_matched()'s nearest points
+  /// and of observe_on_surface()'s nearest-point queries. Each item is computed alone and the
+  /// results are combined in the serial order: the observation does not depend on it.
+  /// Default 1.
+  unsigned threads = 1;
 };
 
 /// \ingroup cgal_wm_informed
@@ -379,7 +385,7 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
   }
   const internal::Filter_fit fit = internal::choose_filter(ref.adjacency(), ref.original(), S, present,
                                                            internal::filter_family(o, ref.adjacency().has_border), o.max_steps,
-                                                           o.similarity);
+                                                           o.similarity, o.threads);
   return internal::observe_fitted(ref, S, present, fit);
 }
 
@@ -412,11 +418,12 @@ inline std::array<double, 3> barycentric(const Eigen::Vector3d& q, const Eigen::
   return {1. - s - t, s, t};
 }
 
-// The feet of `points` on the original of `ref` (an AABB tree over its non-degenerate faces);
-// a point with a non-finite coordinate gets no foot (std::nullopt).
+// The feet of `points` on the original of `ref` (an AABB tree over its non-degenerate faces),
+// found on `threads` threads; a point with a non-finite coordinate gets no foot (std::nullopt).
 template <typename Kernel>
 std::vector<std::optional<Surface_foot>> surface_feet(const Informed_reference<Kernel>& ref,
-                                                      const std::vector<typename Kernel::Point_3>& points)
+                                                      const std::vector<typename Kernel::Point_3>& points,
+                                                      unsigned threads = 1)
 {
   using Point = typename Kernel::Point_3;
   using Triangle = typename Kernel::Triangle_3;
@@ -438,11 +445,13 @@ std::vector<std::optional<Surface_foot>> surface_feet(const Informed_reference<K
   std::vector<std::optional<Surface_foot>> feet(points.size());
   if (triangles.empty()) return feet;
   CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>> tree(triangles.cbegin(), triangles.cend());
+  // finished here (search points first, as a lazy build takes them): the queries only read it
   tree.accelerate_distance_queries();
-  for (std::size_t j = 0; j < points.size(); ++j) {
+  tree.build();
+  parallel_for(points.size(), threads, [&](std::size_t j) {
     const Eigen::Vector3d q(CGAL::to_double(points[j].x()), CGAL::to_double(points[j].y()),
                             CGAL::to_double(points[j].z()));
-    if (!q.allFinite()) continue;
+    if (!q.allFinite()) return;
     const auto hit = tree.closest_point_and_primitive(points[j]);
     const auto k = std::size_t(hit.second - triangles.cbegin());
     const auto& t = ref.faces()[face_of[k]];
@@ -450,7 +459,7 @@ std::vector<std::optional<Surface_foot>> surface_feet(const Informed_reference<K
                                CGAL::to_double(hit.first.z()));
     feet[j] = Surface_foot{face_of[k], barycentric(foot, at(t[0]), at(t[1]), at(t[2])), normals[k],
                            normals[k].dot(q - foot)};
-  }
+  });
   return feet;
 }
 
@@ -487,7 +496,7 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
   const std::size_t N = ref.vertex_count(), M = rec.marked.size(), U = 3 * M;
   Informed_observation out;
   out.y.assign(rec.bits, 0.);
-  const auto feet = internal::surface_feet(ref, points);
+  const auto feet = internal::surface_feet(ref, points, o.threads);
   std::vector<double> distances;
   for (const auto& f : feet)
     if (f) distances.push_back(std::abs(f->distance));
@@ -592,12 +601,12 @@ Informed_observation observe_matched(const Informed_reference<Kernel>& ref,
   internal::apply_linear_filter(ref.adjacency(), out.filter, LO, 3);
   const internal::Indexed_point_tree<Point_3> tree(points);
   std::vector<double> S(3 * N), distances(N);
-  for (std::size_t i = 0; i < N; ++i) {
+  internal::parallel_for(N, o.threads, [&](std::size_t i) {
     const Point_3 q(LO[3 * i], LO[3 * i + 1], LO[3 * i + 2]);
     const Point_3& p = points[tree.nearest(q)];
     for (int c = 0; c < 3; ++c) S[3 * i + std::size_t(c)] = CGAL::to_double(p[c]);
     distances[i] = std::sqrt(CGAL::to_double(CGAL::squared_distance(p, q)));
-  }
+  });
   // a point farther than half the vertex's mean edge is not its image (the copy lacks it)
   const internal::Vertex_adjacency& adj = ref.adjacency();
   const std::vector<double>& O = ref.original();

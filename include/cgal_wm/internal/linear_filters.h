@@ -10,6 +10,7 @@
 // longer H(O): registration has scaled, turned and moved it to make up for the shrinkage.
 
 #include <cgal_wm/internal/indexed_mesh.h>
+#include <cgal_wm/internal/parallel.h>
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/similarity.h>
 
@@ -517,16 +518,21 @@ inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, con
 // many similarity fits (one pass over the present vertices each).
 inline Filter_fit choose_filter(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
                                 const std::vector<char>& present, const std::vector<Linear_filter>& families,
-                                unsigned max_steps, bool similarity)
+                                unsigned max_steps, bool similarity, unsigned threads = 1)
 {
   // one centre for every fit, and as shift the mean difference of the step before: a
   // smoothing step barely moves the mean
   const Eigen::Vector3d centre = present_mean(S, present), shift0 = present_mean_difference(O, S, present);
   auto [g0, c0] = fit_frame(O, S, present, similarity, centre, shift0);
-  Filter_fit best{Linear_filter(), g0, c0};
-  std::vector<double> X;
-  for (const Linear_filter& f : families) {
-    X = O;
+  // Each family on its own (on `threads` threads): its first step of least cost. Taken in
+  // family order, a family replaces the best so far only when strictly cheaper, so the choice
+  // is the first minimum of the serial search over every step of every family.
+  std::vector<Filter_fit> per_family(families.size());
+  parallel_for(families.size(), threads, [&](std::size_t i) {
+    const Linear_filter& f = families[i];
+    Filter_fit& best = per_family[i];
+    best.cost = std::numeric_limits<double>::infinity();
+    std::vector<double> X = O;
     Eigen::Vector3d shift = shift0;
     for (unsigned k = 1; k <= max_steps; ++k) {
       apply_linear_filter(adj, f, X, 3); // one more step
@@ -536,7 +542,10 @@ inline Filter_fit choose_filter(const Vertex_adjacency& adj, const std::vector<d
         best.filter.steps = k;
       }
     }
-  }
+  });
+  Filter_fit best{Linear_filter(), g0, c0};
+  for (const Filter_fit& f : per_family)
+    if (f.cost < best.cost) best = f;
   return best;
 }
 

@@ -326,7 +326,8 @@ Detection_result detect_configured(const TriangleMesh& original, const Watermark
   Watermark_detector<Kernel> detector(original, record, np);
   detector.set_extractor(choose_parameter(get_parameter(np, internal_np::extractor), detector.extractor()));
   detector.set_statistic(choose_parameter(get_parameter(np, internal_np::statistic), detector.statistic()));
-  detector.set_extraction_threads(choose_parameter(get_parameter(np, internal_np::number_of_threads), 1u));
+  detector.set_extraction_threads(
+      choose_parameter(get_parameter(np, internal_np::number_of_threads), detector.extraction_threads()));
   Copy_detection_options o;
   o.registration = choose_parameter(get_parameter(np, internal_np::registration), o.registration);
   o.resampling = choose_parameter(get_parameter(np, internal_np::resampling), o.resampling);

@@ -445,9 +445,7 @@ std::vector<std::optional<Surface_foot>> surface_feet(const Informed_reference<K
   std::vector<std::optional<Surface_foot>> feet(points.size());
   if (triangles.empty()) return feet;
   CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>> tree(triangles.cbegin(), triangles.cend());
-  // finished here (search points first, as a lazy build takes them): the queries only read it
-  tree.accelerate_distance_queries();
-  tree.build();
+  finish_distance_tree(tree);
   parallel_for(points.size(), threads, [&](std::size_t j) {
     const Eigen::Vector3d q(CGAL::to_double(points[j].x()), CGAL::to_double(points[j].y()),
                             CGAL::to_double(points[j].z()));

@@ -156,10 +156,7 @@ auto resample_onto_original(const TriangleMesh& original, const TriangleMesh& su
 
   internal::Face_tree<TriangleMesh, Vpm_suspect> surface(faces(suspect).first, faces(suspect).second, suspect,
                                                          vpm_suspect);
-  // finished here (search points first, as a lazy build takes them), so that concurrent
-  // searches only read the tree
-  surface.accelerate_distance_queries();
-  surface.build();
+  internal::finish_distance_tree(surface);
   Resampling_result<Point> r;
   std::vector<char> fixed;
   if (internal::project_unmatched(po, ps, m, surface, o.missing_edges * L.mean, r, fixed, o.threads) > 0)

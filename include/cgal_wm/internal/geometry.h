@@ -157,6 +157,18 @@ using Face_tree = CGAL::AABB_tree<CGAL::AABB_traits<
     typename CGAL::Kernel_traits<typename boost::property_traits<VertexPointMap>::value_type>::Kernel,
     CGAL::AABB_face_graph_triangle_primitive<TriangleMesh, VertexPointMap>>>;
 
+// Builds an AABB tree and its search tree for distance queries now, so that concurrent queries
+// only read it. The search tree takes its points first, in the order the primitives were
+// inserted: that is the order a lazy build takes them in, since build() then reorders the
+// primitives, and the order decides where a search at equal distance starts (hence which of
+// two equally near faces it reports). Every tree queried by parallel_for() is finished here.
+template <typename Tree>
+void finish_distance_tree(Tree& tree)
+{
+  tree.accelerate_distance_queries();
+  tree.build();
+}
+
 // Unit normal (as doubles) of face `f`, zero for a degenerate face.
 template <typename TriangleMesh, typename VertexPointMap>
 Eigen::Vector3d unit_face_normal(typename boost::graph_traits<TriangleMesh>::face_descriptor f, const TriangleMesh& tm,

@@ -151,11 +151,7 @@ public:
       : tm_(tm), vpm_(vpm), points_(point_vector(tm, vpm)), vertex_tree_(points_),
         faces_tree_(faces(tm).first, faces(tm).second, tm, vpm)
   {
-    // Both trees are finished here, so that concurrent searches only read them. The search
-    // tree's points are taken first, in the faces' order (as a lazy build would take them):
-    // build() reorders the primitives, and with them the start of searches at equal distance.
-    faces_tree_.accelerate_distance_queries();
-    faces_tree_.build();
+    finish_distance_tree(faces_tree_); // the k-d tree is finished by its own constructor
   }
   Registration_target(const Registration_target&) = delete; // the trees point into the members
   Registration_target& operator=(const Registration_target&) = delete;

@@ -10,6 +10,7 @@
 // 15 relaxation sweeps (outside the detector's filter family), 8- and 7-bit quantization.
 // Prints one JSON object: per key and attack the sign test's correlation and p-value, the
 // informed T, z = T / sqrt(sum y^2), p-value and chosen filter, whether each read the message,
+// the informed z, p and message with the decorrelating weights (`adapt_to_noise` off),
 // and the matched-filter bound z_bound = |D| / sigma (D the mark's fine displacement, sigma the
 // per-coordinate RMS of the attack's change to the marked copy).
 
@@ -182,6 +183,9 @@ int main(int argc, char** argv)
         t = std::chrono::steady_clock::now();
         const auto r = cgal_wm::detect_informed(ref, s, key);
         const double seconds = bench::seconds_since(t);
+        cgal_wm::Informed_detection_options plain;
+        plain.adapt_to_noise = false;
+        const auto r0 = cgal_wm::detect_informed(ref, s, key, nullptr, plain);
         kj["attacks"][name] = {{"sign_correlation", d.correlation},
                                {"sign_p", d.p_value},
                                {"sign_message", d.message_valid},
@@ -190,6 +194,9 @@ int main(int argc, char** argv)
                                {"informed_p", r.p_value},
                                {"informed_detected", r.detected},
                                {"informed_message", r.message_valid},
+                               {"decorrelating_z", r0.z},
+                               {"decorrelating_p", r0.p_value},
+                               {"decorrelating_message", r0.message_valid},
                                {"filter", r.filter.description()},
                                {"z_bound", std::isfinite(bound) ? bound : -1.},
                                {"sigma_over_diagonal", sigma / marked.record.diagonal},

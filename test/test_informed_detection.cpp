@@ -385,6 +385,81 @@ TEST_CASE("informed detection is calibrated on unmarked attacked copies (1,000 k
   }
 }
 
+TEST_CASE("noise-adaptive weights: the decorrelating values where the mark dominates, the matched filter where "
+          "no strength is left above the noise",
+          "[informed][weights]")
+{
+  // a small system: V positive definite, a > 0
+  const Eigen::Index n = 6;
+  Eigen::MatrixXd R(n, n);
+  Eigen::VectorXd e(n), a(n);
+  std::mt19937_64 g(5);
+  std::uniform_real_distribution<double> u(-1., 1.);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    e[i] = u(g);
+    a[i] = 1. + 0.5 * u(g);
+    for (Eigen::Index j = 0; j < n; ++j) R(i, j) = u(g);
+  }
+  const Eigen::MatrixXd V = R * R.transpose() + 0.5 * Eigen::MatrixXd::Identity(n, n);
+  const Eigen::VectorXd matched = a.cwiseProduct(V.ldlt().solve(e));
+  // no noise: a_k e_k / V_kk
+  const Eigen::VectorXd high = cgal_wm::internal::noise_adaptive_values(V, e, a, 0.);
+  for (Eigen::Index k = 0; k < n; ++k) CHECK(high[k] == Approx(a[k] * e[k] / V(k, k)).epsilon(1e-9));
+  // the estimates hold no more than the noise: the matched filter A V^-1 e
+  const Eigen::VectorXd low = cgal_wm::internal::noise_adaptive_values(V, e, a, 10. * e.dot(V.ldlt().solve(e)));
+  for (Eigen::Index k = 0; k < n; ++k) CHECK(low[k] == Approx(matched[k]).epsilon(1e-9));
+  // in between: u = (Q + l I)^-1 A V^-1 e over its precision, l = noise / t^2 with t^2 the
+  // energy beyond the noise per unit of tr Q (Q = A V^-1 A)
+  const Eigen::MatrixXd Vi = V.inverse(), Q = a.asDiagonal() * Vi * a.asDiagonal();
+  const double energy = e.dot(Vi * e), noise = 0.05 * energy;
+  const double l = noise / ((energy - double(n) * noise) / Q.trace());
+  const Eigen::MatrixXd P = (Q + l * Eigen::MatrixXd::Identity(n, n)).inverse();
+  const Eigen::VectorXd uv = P * matched;
+  const Eigen::VectorXd mid = cgal_wm::internal::noise_adaptive_values(V, e, a, noise);
+  for (Eigen::Index k = 0; k < n; ++k) CHECK(mid[k] == Approx(uv[k] / P(k, k)).epsilon(1e-9));
+
+  // a marked copy: the weights change nothing where nothing but the mark is left, and gain
+  // where noise covers it (camel at a vertex RMS of 1e-4)
+  const Mesh m = test::load("camel");
+  cgal_wm::Embedding_options opt;
+  opt.target_rms = 1e-4;
+  const cgal_wm::Watermark_embedder<K> em(m, opt);
+  const auto marked = em.embed("owner");
+  const cgal_wm::Informed_reference<K> ref(em.pyramid(), marked.record);
+  cgal_wm::Informed_detection_options plain;
+  plain.adapt_to_noise = false;
+  const auto adaptive = cgal_wm::observe_informed(ref, marked.positions);
+  const auto decorrelating = cgal_wm::observe_informed(ref, marked.positions, nullptr, plain);
+  double largest = 0., worst = 0.;
+  for (std::size_t k = 0; k < adaptive.y.size(); ++k) {
+    largest = std::max(largest, std::abs(decorrelating.y[k]));
+    worst = std::max(worst, std::abs(adaptive.y[k] - decorrelating.y[k]));
+  }
+  INFO("unattacked: largest change " << worst << " of " << largest);
+  CHECK(worst <= 1e-3 * largest);
+  double gain = 0.;
+  std::size_t detected_adaptive = 0, detected_decorrelating = 0;
+  std::vector<std::vector<Point>> copies{quantized(marked.positions, 8), quantized(marked.positions, 7)};
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    Mesh noisy = with_positions(m, marked.positions);
+    cgal_wm::add_uniform_noise(noisy, 0.0025, seed);
+    copies.push_back(positions_of(noisy));
+  }
+  for (const auto& p : copies) {
+    const auto ra = cgal_wm::detect_informed(ref, p, "owner");
+    const auto rd = cgal_wm::detect_informed(ref, p, "owner", nullptr, plain);
+    INFO("z " << ra.z << " against " << rd.z);
+    gain += ra.z - rd.z;
+    detected_adaptive += ra.detected;
+    detected_decorrelating += rd.detected;
+    CHECK_FALSE(cgal_wm::detect_informed(ref, p, "someone else").detected);
+  }
+  INFO("mean gain in z " << gain / double(copies.size()) << "; detected " << detected_adaptive << " against "
+                         << detected_decorrelating << " of " << copies.size());
+  CHECK(gain > 0.);
+  CHECK(detected_adaptive >= detected_decorrelating);
+}
+
 TEST_CASE("informed detection finds marks the sign test loses (noise, Laplacian, Taubin, quantization, "
           "cotangent smoothing)",
           "[informed][power]")

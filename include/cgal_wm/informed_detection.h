@@ -19,10 +19,14 @@
 /// fields `H(B_i)` over present vertices, maps them through the closed loop's response J to
 /// estimates `e_k` of the re-analysed offsets the embedding drove to `a_k w_k` (what the sign
 /// test reads), and weighs each by `a_k / var(e_k)` (its white-noise variance): `y_k`, and
-/// `T = sum_k w_k y_k`. (`Informed_reference::goal_to_offset()` is the embedding's linear model
-/// of the whole mark, `D = sum_k w_k a_k sum_i G_ik B_i`.) H, G and the y_k depend on the original,
-/// the record and the suspect only, never on the key's signs, so when S does not
-/// carry these signs they are fair coins conditional on y and
+/// `T = sum_k w_k y_k`. With `Informed_detection_options::adapt_to_noise` (the default) the
+/// estimates are first combined into the least-mean-square estimate of the signs at the noise
+/// level and mark strength measured from the suspect: the same values where the mark
+/// dominates, the matched filter where the noise does (docs/algorithm.md §10, "Weights").
+/// (`Informed_reference::goal_to_offset()` is the embedding's linear model of the whole mark,
+/// `D = sum_k w_k a_k sum_i G_ik B_i`.) H, G and the y_k depend on the original, the record
+/// and the suspect only, never on the key's signs, so when S does not carry these signs they
+/// are fair coins conditional on y and
 /// `P(T >= t | y)` is the tail of a weighted Rademacher sum, bounded by
 /// `rademacher_p_value()` (statistics.h) — never by a Gaussian approximation.
 ///
@@ -104,6 +108,12 @@ struct Informed_detection_options {
   double surface_outlier_factor = 6.;
   /// Decision: detected when the p-value is at most this. Default 1e-6.
   double max_false_positive_rate = 1e-6;
+  /// Weigh the bits by the noise the suspect shows (docs/algorithm.md §10, "Weights"): the
+  /// estimate of the key's signs that is best in mean square at the noise level measured from
+  /// the residual, each divided by its error variance, which is the matched filter when the
+  /// noise dominates and the decorrelating estimate when the mark does. When false, every
+  /// reading uses the decorrelating estimate. Default true.
+  bool adapt_to_noise = true;
   /// Threads of the filter search (one family each), of observe_matched()'s nearest points
   /// and of observe_on_surface()'s nearest-point queries. Each item is computed alone and the
   /// results are combined in the serial order: the observation does not depend on it.
@@ -285,6 +295,39 @@ Eigen::MatrixXd filtered_gram(const Informed_reference<Kernel>& ref, const Linea
   return X * X.transpose();
 }
 
+// The noise-adaptive values y (docs/algorithm.md §10, "Weights"). `e` holds estimates of
+// the re-analysed offsets the embedding drove to `t a_k s_k` (s_k = +-1 the key's signs, t the
+// strength left in the copy), with error covariance `noise V` under white noise of variance
+// `noise` per coordinate. With Q = A V^-1 A and q = A V^-1 e (A = diag(a)), the strength t^2 is
+// estimated from e^T V^-1 e beyond the noise it holds, and with l = noise / t^2,
+// u = (Q + l I)^-1 q is the linear estimate of s best in mean square and `l P_kk`
+// (P = (Q + l I)^-1) its error variance, so y_k = u_k / P_kk weighs each estimate by its
+// precision: a_k e_k / V_kk when the mark dominates (l -> 0), the matched filter q when the
+// noise does (q itself when no strength is left). Nothing here depends on the signs.
+inline Eigen::VectorXd noise_adaptive_values(const Eigen::MatrixXd& V, const Eigen::VectorXd& e,
+                                             const Eigen::VectorXd& a, double noise)
+{
+  const Eigen::Index n = e.size();
+  if (n == 0) return Eigen::VectorXd();
+  Eigen::MatrixXd W = V;
+  W.diagonal().array() += 1e-12 * std::abs(V.diagonal().mean()) + std::numeric_limits<double>::min();
+  const Eigen::LDLT<Eigen::MatrixXd> solver(W);
+  const Eigen::VectorXd Wie = solver.solve(e);
+  const Eigen::MatrixXd Q = a.asDiagonal() * solver.solve(Eigen::MatrixXd(a.asDiagonal()));
+  const Eigen::VectorXd q = a.cwiseProduct(Wie);
+  const double trace = Q.trace(), mean = trace / double(n);
+  const double strength = trace > 0. ? std::max(0., e.dot(Wie) - double(n) * std::max(noise, 0.)) / trace : 0.;
+  const double ratio = std::max(noise, 0.) / strength;
+  if (!(mean > 0.) || !(ratio <= 1e12 * mean)) return q;
+  Eigen::MatrixXd R = Q;
+  R.diagonal().array() += std::max(ratio, 1e-12 * mean);
+  const Eigen::MatrixXd P = R.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+  const Eigen::VectorXd u = P * q;
+  Eigen::VectorXd y(n);
+  for (Eigen::Index k = 0; k < n; ++k) y[k] = P(k, k) > 0. ? u[k] / P(k, k) : 0.;
+  return y;
+}
+
 } // namespace internal
 
 /// \ingroup cgal_wm_informed
@@ -305,7 +348,8 @@ namespace internal {
 // for the filter and similarity `fit` (observe_informed(), from "Cost" on).
 template <typename Kernel>
 Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const std::vector<double>& S,
-                                    const std::vector<char>& present, const Filter_fit& fit)
+                                    const std::vector<char>& present, const Filter_fit& fit,
+                                    bool adapt_to_noise = true)
 {
   const std::size_t N = ref.vertex_count();
   const Watermark_record& rec = ref.record();
@@ -320,14 +364,19 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
   const Similarity back = fit.similarity.inverse();
   std::vector<double> res = ref.original();
   apply_linear_filter(ref.adjacency(), H, res, 3);
+  double rr = 0.;
   for (std::size_t i = 0; i < N; ++i) {
     const Eigen::Vector3d s = present[i] ? back(Eigen::Vector3d(S[3 * i], S[3 * i + 1], S[3 * i + 2])) : Eigen::Vector3d::Zero();
-    for (int c = 0; c < 3; ++c) res[3 * i + c] = present[i] ? s[c] - res[3 * i + c] : 0.;
+    for (int c = 0; c < 3; ++c) {
+      res[3 * i + c] = present[i] ? s[c] - res[3 * i + c] : 0.;
+      rr += res[3 * i + c] * res[3 * i + c];
+    }
   }
   apply_linear_filter(ref.adjacency(), H, res, 3, true);
   // the mark of coordinate c is sum_i delta_ic B_i: least squares (ridge) estimates of the
-  // coarse offsets from the filtered fields, then of the re-analysed offsets e = J delta that
-  // the embedding drove to a_k w_k; each weighted by a_k / var(e_k) (white-noise variance)
+  // coarse offsets from the filtered fields; then either the noise-adaptive estimates of the
+  // signs, or those of the re-analysed offsets e = J delta that the embedding drove to a_k w_k,
+  // each weighted by a_k / var(e_k) (white-noise variance)
   const std::size_t M = rec.marked.size();
   Eigen::MatrixXd corr(Eigen::Index(M), 3);
   for (std::size_t i = 0; i < M; ++i)
@@ -336,11 +385,41 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
       for (const auto& [v, b] : ref.response(i)) s += b * res[3 * std::size_t(v) + c];
       corr(Eigen::Index(i), c) = s;
     }
-  Eigen::MatrixXd gram = filtered_gram(ref, H, present);
+  const Eigen::MatrixXd raw = filtered_gram(ref, H, present);
+  Eigen::MatrixXd gram = raw;
   if (M > 0) gram.diagonal().array() += 1e-3 * gram.diagonal().mean() + std::numeric_limits<double>::min();
   const Eigen::LDLT<Eigen::MatrixXd> solver(gram);
   const Eigen::MatrixXd& J = ref.coarse_response();
-  const Eigen::MatrixXd e = J * solver.solve(corr), var = J * solver.solve(J.transpose());
+  const Eigen::MatrixXd fitted = solver.solve(corr);
+  const Eigen::MatrixXd e = J * fitted, var = J * solver.solve(J.transpose());
+  if (adapt_to_noise && M > 0) {
+    // per coordinate, the bits' estimates e with covariance noise J K J^T (K the inverse
+    // normal matrix); the noise from what the fit of the 3M offsets leaves
+    const double rss = std::max(0., rr - 2. * (fitted.array() * corr.array()).sum() +
+                                        (fitted.array() * (raw * fitted).array()).sum());
+    const double dof = 3. * double(out.present) - 3. * double(M);
+    const double noise = dof > 0. ? rss / dof : 0.;
+    std::vector<std::vector<double>> y(M, std::vector<double>(3, 0.));
+    for (unsigned c = 0; c < 3; ++c) {
+      std::vector<Eigen::Index> bits;
+      for (std::size_t j = 0; j < M; ++j)
+        if (rec.marked[j].bits > c) bits.push_back(Eigen::Index(j));
+      const auto n = Eigen::Index(bits.size());
+      Eigen::MatrixXd V(n, n);
+      Eigen::VectorXd ec(n), a(n);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        ec[k] = e(bits[std::size_t(k)], Eigen::Index(c));
+        a[k] = rec.marked[std::size_t(bits[std::size_t(k)])].min_edge;
+        for (Eigen::Index l = 0; l < n; ++l) V(k, l) = var(bits[std::size_t(k)], bits[std::size_t(l)]);
+      }
+      const Eigen::VectorXd v = noise_adaptive_values(V, ec, a, noise);
+      for (Eigen::Index k = 0; k < n; ++k) y[std::size_t(bits[std::size_t(k)])][c] = v[k];
+    }
+    out.y.reserve(rec.bits);
+    for (std::size_t j = 0; j < M; ++j)
+      for (unsigned c = 0; c < rec.marked[j].bits; ++c) out.y.push_back(present[rec.marked[j].vertex] ? y[j][c] : 0.);
+    return out;
+  }
   out.y.reserve(rec.bits);
   for (std::size_t j = 0; j < M; ++j) {
     const double v = var(Eigen::Index(j), Eigen::Index(j));
@@ -386,7 +465,7 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
   const internal::Filter_fit fit = internal::choose_filter(ref.adjacency(), ref.original(), S, present,
                                                            internal::filter_family(o, ref.adjacency().has_border), o.max_steps,
                                                            o.similarity, o.threads);
-  return internal::observe_fitted(ref, S, present, fit);
+  return internal::observe_fitted(ref, S, present, fit, o.adapt_to_noise);
 }
 
 namespace internal {
@@ -482,7 +561,8 @@ std::vector<std::optional<Surface_foot>> surface_feet(const Informed_reference<K
 /// decide_informed() gives a conservative p-value for it too.
 ///
 /// Cost: an AABB tree over the original's faces and one nearest-point query per point; a
-/// (points x 3M) design matrix in blocks, its 3M x 3M Gram matrix and factorisation.
+/// (points x 3M) design matrix in blocks, its 3M x 3M Gram matrix and factorisation; with
+/// `o.adapt_to_noise`, the bits' covariance (nine M x M products) and its factorisation.
 /// \return the observation; its filter is the identity, its similarity the identity, its
 ///   residual RMS that of d after the fit over the points kept, relative to the diagonal.
 template <typename Kernel>
@@ -558,6 +638,36 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
     e.col(c) = J * dc;
     var.col(c) = (J * K).cwiseProduct(J).rowwise().sum();
   }
+  if (o.adapt_to_noise) {
+    // the bits' estimates e_jc and their covariance, noise J K_cc' J^T between coordinates c
+    // and c' (K_cc' the inverse's blocks); the noise from what the fit of the 3M offsets leaves
+    std::vector<std::pair<std::size_t, unsigned>> slots;
+    for (std::size_t j = 0; j < M; ++j)
+      for (unsigned c = 0; c < rec.marked[j].bits; ++c) slots.emplace_back(j, c);
+    const auto n = Eigen::Index(slots.size());
+    std::array<std::array<Eigen::MatrixXd, 3>, 3> cov;
+    for (int c = 0; c < 3; ++c)
+      for (int c2 = 0; c2 < 3; ++c2) {
+        Eigen::MatrixXd block(m, m);
+        for (std::size_t i = 0; i < M; ++i)
+          for (std::size_t l = 0; l < M; ++l)
+            block(Eigen::Index(i), Eigen::Index(l)) = inverse(Eigen::Index(3 * i + std::size_t(c)), Eigen::Index(3 * l + std::size_t(c2)));
+        cov[std::size_t(c)][std::size_t(c2)] = J * block * J.transpose();
+      }
+    Eigen::MatrixXd V(n, n);
+    Eigen::VectorXd es(n), a(n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const auto [j, c] = slots[std::size_t(k)];
+      es[k] = e(Eigen::Index(j), Eigen::Index(c));
+      a[k] = rec.marked[j].min_edge;
+      for (Eigen::Index l = 0; l < n; ++l)
+        V(k, l) = cov[c][slots[std::size_t(l)].second](Eigen::Index(j), Eigen::Index(slots[std::size_t(l)].first));
+    }
+    const double dof = double(kept) - double(U);
+    const Eigen::VectorXd v = internal::noise_adaptive_values(V, es, a, dof > 0. ? rss / dof : 0.);
+    for (Eigen::Index k = 0; k < n; ++k) out.y[std::size_t(k)] = v[k];
+    return out;
+  }
   for (std::size_t j = 0, k = 0; j < M; ++j)
     for (unsigned c = 0; c < rec.marked[j].bits; ++c, ++k) {
       const double v = var(Eigen::Index(j), Eigen::Index(c));
@@ -620,7 +730,7 @@ Informed_observation observe_matched(const Informed_reference<Kernel>& ref,
     present[i] = d > 0 && distances[i] <= 0.5 * sum / double(d) && std::isfinite(S[3 * i] + S[3 * i + 1] + S[3 * i + 2]);
   }
   auto [g, cost] = internal::fit_frame(LO, S, present, o.similarity);
-  return internal::observe_fitted(ref, S, present, internal::Filter_fit{out.filter, g, cost});
+  return internal::observe_fitted(ref, S, present, internal::Filter_fit{out.filter, g, cost}, o.adapt_to_noise);
 }
 
 /// \ingroup cgal_wm_informed

@@ -138,8 +138,8 @@ public:
   Detection_statistic statistic() const { return statistic_; }
   /// Decides on `s` instead (not synchronised, like set_extractor()).
   void set_statistic(Detection_statistic s) { statistic_ = s; }
-  /// Threads of the informed detector's filter search and surface reading
-  /// (`Informed_detection_options::threads`). Default 1.
+  /// Threads of the informed detector's reference (built on its first use), filter search and
+  /// surface reading (`Informed_detection_options::threads`). Default 1.
   unsigned extraction_threads() const { return extraction_threads_; }
   /// Runs them on `n` threads (at least 1); the result does not depend on it (not
   /// synchronised, like set_extractor()). Registration and resampling take theirs from
@@ -239,7 +239,7 @@ private:
   const Informed_reference<Kernel>& informed_reference() const
   {
     std::call_once(informed_->once, [&] {
-      informed_->reference = std::make_unique<const Informed_reference<Kernel>>(pyramid(), record_);
+      informed_->reference = std::make_unique<const Informed_reference<Kernel>>(pyramid(), record_, extraction_threads_);
     });
     return *informed_->reference;
   }

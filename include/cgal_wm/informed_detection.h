@@ -169,8 +169,11 @@ public:
 
   /// \param pyramid the original's pyramid, as the embedding built it
   /// \param record the embedding record made from that original
+  /// \param threads threads of the responses' synthesis and replay (each computes its own
+  ///   marked vertices; the reference does not depend on it). Default 1.
   /// \throws Record_error if the record does not belong to the pyramid's original or level.
-  Informed_reference(const Mesh_pyramid<Kernel>& pyramid, const Watermark_record& record) : record_(record)
+  Informed_reference(const Mesh_pyramid<Kernel>& pyramid, const Watermark_record& record, unsigned threads = 1)
+      : record_(record)
   {
     const std::size_t N = pyramid.fine_vertex_count();
     if (record.vertices != N || record.faces != pyramid.fine_faces().size() ||
@@ -191,7 +194,7 @@ public:
     for (const auto& p : pyramid.original_positions())
       for (int c = 0; c < 3; ++c) original_.push_back(CGAL::to_double(p[c]));
     internal::set_weighted_rows(adjacency_, faces_, original_);
-    compute_responses(pyramid);
+    compute_responses(pyramid, std::max(1u, threads));
   }
 
   /// The record.
@@ -217,16 +220,20 @@ private:
   // B_j by zero-detail synthesis of unit offsets, and the closed loop's linear model: J, the
   // re-analysed response at the marked vertices (replay of B_j), and the regularised
   // Gauss-Newton map (J^T J + l I)^-1 J^T from goals to coarse offsets (watermark.h).
-  void compute_responses(const Mesh_pyramid<Kernel>& pyramid)
+  // Blocks of marked vertices go to `threads` threads, each block's channels holding at most
+  // 2^24 / threads values; every channel is synthesised and replayed alone, so the responses
+  // do not depend on the blocks.
+  void compute_responses(const Mesh_pyramid<Kernel>& pyramid, unsigned threads)
   {
     const std::size_t N = vertex_count(), M = record_.marked.size();
-    const std::size_t block = std::max<std::size_t>(1, std::min<std::size_t>(M, (std::size_t(1) << 24) / N));
+    const std::size_t per_thread = (M + threads - 1) / std::max<std::size_t>(1, threads);
+    const std::size_t block = std::max<std::size_t>(
+        1, std::min<std::size_t>(per_thread, (std::size_t(1) << 24) / (std::max<std::size_t>(1, N) * threads)));
     responses_.resize(M);
     Eigen::MatrixXd J(M, M);
-    std::vector<double> values;
-    for (std::size_t j0 = 0; j0 < M; j0 += block) {
-      const std::size_t B = std::min(block, M - j0);
-      values.assign(N * B, 0.);
+    internal::parallel_for((M + block - 1) / block, threads, [&](std::size_t k) {
+      const std::size_t j0 = k * block, B = std::min(block, M - j0);
+      std::vector<double> values(N * B, 0.);
       for (std::size_t b = 0; b < B; ++b) values[std::size_t(record_.marked[j0 + b].vertex) * B + b] = 1.;
       pyramid.subdivide_channels(values, B, record_.level);
       for (std::size_t i = 0; i < N; ++i)
@@ -236,7 +243,7 @@ private:
       for (std::size_t i = 0; i < M; ++i)
         for (std::size_t b = 0; b < B; ++b)
           J(Eigen::Index(i), Eigen::Index(j0 + b)) = values[std::size_t(record_.marked[i].vertex) * B + b];
-    }
+    });
     coarse_response_ = J;
     if (record_.closed_loop && M > 0) {
       Eigen::MatrixXd Nm = J.transpose() * J;

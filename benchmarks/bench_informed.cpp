@@ -82,7 +82,8 @@ double model_cosine(const cgal_wm::Informed_reference<K>& ref, const cgal_wm::Em
       for (std::size_t j = 0, kj = 0; j < rec.marked.size(); kj += rec.marked[j].bits, ++j)
         if (unsigned(c) < rec.marked[j].bits)
           delta += ref.goal_to_offset()(Eigen::Index(i), Eigen::Index(j)) * rec.marked[j].min_edge * w[kj + unsigned(c)];
-      for (const auto& [v, b] : ref.response(i)) model[3 * v + unsigned(c)] += delta * b;
+      const std::size_t M = rec.marked.size();
+      for (std::size_t v = 0; v < o.size(); ++v) model[3 * v + unsigned(c)] += delta * ref.responses()[v * M + i];
       (void)k;
     }
   double dot = 0., a = 0., b = 0.;

@@ -763,9 +763,7 @@ TEST_CASE("the informed readings on several threads are the serial ones bit for 
     INFO(threads << " threads; serial filter " << base.filter.description());
     // the reference: other blocks of marked vertices, the same responses
     const cgal_wm::Informed_reference<K> ref(h.e.pyramid(), marked.record, threads);
-    bool responses = true;
-    for (std::size_t j = 0; j < marked.record.marked.size(); ++j) responses = responses && ref.response(j) == h.ref.response(j);
-    CHECK(responses);
+    CHECK(ref.responses() == h.ref.responses());
     CHECK(ref.coarse_response() == h.ref.coarse_response());
     CHECK(ref.goal_to_offset() == h.ref.goal_to_offset());
     CHECK(same(cgal_wm::observe_informed(h.ref, smoothed, nullptr, threaded), base));

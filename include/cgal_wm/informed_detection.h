@@ -156,12 +156,13 @@ inline std::vector<int> informed_reference_bits(const Watermark_record& record, 
 } // namespace internal
 
 /// \ingroup cgal_wm_informed
-/// What the informed detector precomputes once per original and record: the sparse fine-mesh
+/// What the informed detector precomputes once per original and record: the fine-mesh
 /// responses `B_j` of the marked vertices and the original's 1-rings (with their cotangent
 /// weights) and faces. Building costs
-/// one zero-detail synthesis of all marked vertices at once (the embedder's response columns);
-/// memory is the responses' support (a few rings around each marked vertex) plus the rings
-/// and faces.
+/// one zero-detail synthesis and replay of all marked vertices at once (the embedder's
+/// response columns). A response reaches every fine vertex (it decays with the distance, but
+/// not to zero), so memory is `8 N M` bytes for N fine and M marked vertices (62 MB at
+/// N = 100k, M = 80) plus the rings and faces.
 template <typename Kernel = CGAL::Exact_predicates_inexact_constructions_kernel>
 class Informed_reference {
 public:
@@ -207,8 +208,9 @@ public:
   const std::vector<double>& original() const { return original_; }
   /// The original's faces (vertex indices).
   const std::vector<internal::Face_indices>& faces() const { return faces_; }
-  /// Sparse fine response (vertex, value) to a unit coarse offset of marked vertex j (record order).
-  const std::vector<std::pair<internal::Index, double>>& response(std::size_t j) const { return responses_[j]; }
+  /// The fine responses to unit coarse offsets of the marked vertices, N x M, vertex-major:
+  /// the response of fine vertex `v` to marked vertex `j` (record order) is at `v * M + j`.
+  const std::vector<double>& responses() const { return responses_; }
   /// The embedding's linear model (M x M, record order): coarse offsets = this x the goals
   /// `a_k w_k` of one coordinate; the identity for an open-loop record.
   const Eigen::MatrixXd& goal_to_offset() const { return goal_to_offset_; }
@@ -229,7 +231,7 @@ private:
     const std::size_t per_thread = (M + threads - 1) / std::max<std::size_t>(1, threads);
     const std::size_t block = std::max<std::size_t>(
         1, std::min<std::size_t>(per_thread, (std::size_t(1) << 24) / (std::max<std::size_t>(1, N) * threads)));
-    responses_.resize(M);
+    responses_.assign(N * M, 0.);
     Eigen::MatrixXd J(M, M);
     internal::parallel_for((M + block - 1) / block, threads, [&](std::size_t k) {
       const std::size_t j0 = k * block, B = std::min(block, M - j0);
@@ -237,8 +239,7 @@ private:
       for (std::size_t b = 0; b < B; ++b) values[std::size_t(record_.marked[j0 + b].vertex) * B + b] = 1.;
       pyramid.subdivide_channels(values, B, record_.level);
       for (std::size_t i = 0; i < N; ++i)
-        for (std::size_t b = 0; b < B; ++b)
-          if (values[i * B + b] != 0.) responses_[j0 + b].emplace_back(internal::Index(i), values[i * B + b]);
+        std::copy_n(values.begin() + std::ptrdiff_t(i * B), B, responses_.begin() + std::ptrdiff_t(i * M + j0));
       pyramid.replay_channels(values, B, record_.level);
       for (std::size_t i = 0; i < M; ++i)
         for (std::size_t b = 0; b < B; ++b)
@@ -258,7 +259,7 @@ private:
   internal::Vertex_adjacency adjacency_;
   std::vector<internal::Face_indices> faces_;
   std::vector<double> original_;
-  std::vector<std::vector<std::pair<internal::Index, double>>> responses_;
+  std::vector<double> responses_; // N x M, vertex-major
   Eigen::MatrixXd goal_to_offset_, coarse_response_;
 };
 
@@ -292,9 +293,7 @@ Eigen::MatrixXd filtered_gram(const Informed_reference<Kernel>& ref, const Linea
                               const std::vector<char>& present)
 {
   const std::size_t N = ref.vertex_count(), M = ref.record().marked.size();
-  std::vector<double> x(N * M, 0.);
-  for (std::size_t i = 0; i < M; ++i)
-    for (const auto& [v, b] : ref.response(i)) x[std::size_t(v) * M + i] = b;
+  std::vector<double> x = ref.responses();
   apply_linear_filter(ref.adjacency(), H, x, M);
   for (std::size_t v = 0; v < N; ++v)
     if (!present[v]) std::fill(x.begin() + std::ptrdiff_t(v * M), x.begin() + std::ptrdiff_t((v + 1) * M), 0.);
@@ -385,13 +384,21 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
   // signs, or those of the re-analysed offsets e = J delta that the embedding drove to a_k w_k,
   // each weighted by a_k / var(e_k) (white-noise variance)
   const std::size_t M = rec.marked.size();
+  // one pass over the vertices; every sum still adds its terms in vertex order
+  const std::vector<double>& R = ref.responses();
+  std::vector<double> sums(3 * M, 0.);
+  for (std::size_t v = 0; v < N; ++v) {
+    const double* r = R.data() + v * M;
+    const double rx = res[3 * v], ry = res[3 * v + 1], rz = res[3 * v + 2];
+    for (std::size_t i = 0; i < M; ++i) {
+      sums[3 * i] += r[i] * rx;
+      sums[3 * i + 1] += r[i] * ry;
+      sums[3 * i + 2] += r[i] * rz;
+    }
+  }
   Eigen::MatrixXd corr(Eigen::Index(M), 3);
   for (std::size_t i = 0; i < M; ++i)
-    for (int c = 0; c < 3; ++c) {
-      double s = 0.;
-      for (const auto& [v, b] : ref.response(i)) s += b * res[3 * std::size_t(v) + c];
-      corr(Eigen::Index(i), c) = s;
-    }
+    for (int c = 0; c < 3; ++c) corr(Eigen::Index(i), c) = sums[3 * i + std::size_t(c)];
   const Eigen::MatrixXd raw = filtered_gram(ref, H, present);
   Eigen::MatrixXd gram = raw;
   if (M > 0) gram.diagonal().array() += 1e-3 * gram.diagonal().mean() + std::numeric_limits<double>::min();
@@ -578,7 +585,7 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
                                         const Informed_detection_options& o = Informed_detection_options())
 {
   const Watermark_record& rec = ref.record();
-  const std::size_t N = ref.vertex_count(), M = rec.marked.size(), U = 3 * M;
+  const std::size_t M = rec.marked.size(), U = 3 * M;
   Informed_observation out;
   out.y.assign(rec.bits, 0.);
   const auto feet = internal::surface_feet(ref, points, o.threads);
@@ -592,9 +599,7 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
   const double cut = o.surface_outlier_factor > 0. && median > 0. ? o.surface_outlier_factor * median
                                                                   : std::numeric_limits<double>::infinity();
   // responses, M per fine vertex
-  std::vector<double> R(N * M, 0.);
-  for (std::size_t i = 0; i < M; ++i)
-    for (const auto& [v, b] : ref.response(i)) R[std::size_t(v) * M + i] = b;
+  const std::vector<double>& R = ref.responses();
   // A^T A and A^T d over the kept points, rows of A = n (x) sum_c beta_c R(v_c), in blocks
   constexpr std::size_t block = 2048;
   const auto u = Eigen::Index(U), m = Eigen::Index(M), b = Eigen::Index(block);
@@ -632,35 +637,32 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
   const double rss = std::max(0., dd - 2. * delta.dot(Atd) + delta.dot(AtA * delta));
   out.residual_rms = std::sqrt(rss / double(std::max<std::size_t>(1, kept))) / rec.diagonal;
   out.present = kept;
-  // e = J delta per coordinate, var(e_jc) = J_j K_cc J_j^T (K the inverse's c block)
+  // e = J delta per coordinate; K_cc' (M x M) is the block of the inverse between coordinates
+  // c and c'
   const Eigen::MatrixXd& J = ref.coarse_response();
-  Eigen::MatrixXd e(m, 3), var(m, 3), K(m, m);
+  Eigen::MatrixXd e(m, 3);
   for (int c = 0; c < 3; ++c) {
     Eigen::VectorXd dc(m);
-    for (std::size_t i = 0; i < M; ++i) {
-      dc[Eigen::Index(i)] = delta[Eigen::Index(3 * i + std::size_t(c))];
-      for (std::size_t l = 0; l < M; ++l)
-        K(Eigen::Index(i), Eigen::Index(l)) = inverse(Eigen::Index(3 * i + std::size_t(c)), Eigen::Index(3 * l + std::size_t(c)));
-    }
+    for (std::size_t i = 0; i < M; ++i) dc[Eigen::Index(i)] = delta[Eigen::Index(3 * i + std::size_t(c))];
     e.col(c) = J * dc;
-    var.col(c) = (J * K).cwiseProduct(J).rowwise().sum();
   }
+  auto inverse_block = [&](int c, int c2) {
+    Eigen::MatrixXd K(m, m);
+    for (std::size_t i = 0; i < M; ++i)
+      for (std::size_t l = 0; l < M; ++l)
+        K(Eigen::Index(i), Eigen::Index(l)) = inverse(Eigen::Index(3 * i + std::size_t(c)), Eigen::Index(3 * l + std::size_t(c2)));
+    return K;
+  };
   if (o.adapt_to_noise) {
     // the bits' estimates e_jc and their covariance, noise J K_cc' J^T between coordinates c
-    // and c' (K_cc' the inverse's blocks); the noise from what the fit of the 3M offsets leaves
+    // and c'; the noise from what the fit of the 3M offsets leaves
     std::vector<std::pair<std::size_t, unsigned>> slots;
     for (std::size_t j = 0; j < M; ++j)
       for (unsigned c = 0; c < rec.marked[j].bits; ++c) slots.emplace_back(j, c);
     const auto n = Eigen::Index(slots.size());
     std::array<std::array<Eigen::MatrixXd, 3>, 3> cov;
     for (int c = 0; c < 3; ++c)
-      for (int c2 = 0; c2 < 3; ++c2) {
-        Eigen::MatrixXd block(m, m);
-        for (std::size_t i = 0; i < M; ++i)
-          for (std::size_t l = 0; l < M; ++l)
-            block(Eigen::Index(i), Eigen::Index(l)) = inverse(Eigen::Index(3 * i + std::size_t(c)), Eigen::Index(3 * l + std::size_t(c2)));
-        cov[std::size_t(c)][std::size_t(c2)] = J * block * J.transpose();
-      }
+      for (int c2 = 0; c2 < 3; ++c2) cov[std::size_t(c)][std::size_t(c2)] = J * inverse_block(c, c2) * J.transpose();
     Eigen::MatrixXd V(n, n);
     Eigen::VectorXd es(n), a(n);
     for (Eigen::Index k = 0; k < n; ++k) {
@@ -675,6 +677,9 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
     for (Eigen::Index k = 0; k < n; ++k) out.y[std::size_t(k)] = v[k];
     return out;
   }
+  // white-noise weights: var(e_jc) = J_j K_cc J_j^T
+  Eigen::MatrixXd var(m, 3);
+  for (int c = 0; c < 3; ++c) var.col(c) = (J * inverse_block(c, c)).cwiseProduct(J).rowwise().sum();
   for (std::size_t j = 0, k = 0; j < M; ++j)
     for (unsigned c = 0; c < rec.marked[j].bits; ++c, ++k) {
       const double v = var(Eigen::Index(j), Eigen::Index(c));

@@ -181,6 +181,21 @@ private:
     return (lane[0] + lane[1]) + (lane[2] + lane[3]);
   }
 
+  // block_dot(a, b[t], i0, n) for t < 4 at once: the four products share the reads of `a` and
+  // their lanes run side by side, each adding in block_dot's order (the same sums bit for bit).
+  static void block_dot4(const double* a, const double* const* b, std::size_t i0, std::size_t n, double* out)
+  {
+    const std::size_t end = std::min(n, i0 + block);
+    double lane[4][4] = {};
+    std::size_t i = i0;
+    for (; i + 4 <= end; i += 4)
+      for (int t = 0; t < 4; ++t)
+        for (int l = 0; l < 4; ++l) lane[t][l] += a[i + std::size_t(l)] * b[t][i + std::size_t(l)];
+    for (; i < end; ++i)
+      for (int t = 0; t < 4; ++t) lane[t][0] += a[i] * b[t][i];
+    for (int t = 0; t < 4; ++t) out[t] = (lane[t][0] + lane[t][1]) + (lane[t][2] + lane[t][3]);
+  }
+
   // Every inner product of the candidates' columns, block by block so that the blocks of all
   // columns stay in cache.
   void compute_all_products() const
@@ -196,8 +211,16 @@ private:
     std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return candidates_[x] < candidates_[y]; });
     std::vector<double> G(C * C, 0.);
     for (std::size_t i0 = 0; i0 < N; i0 += block)
-      for (std::size_t x = 0; x < C; ++x)
-        for (std::size_t y = x; y < C; ++y) G[x * C + y] += block_dot(f[order[x]], f[order[y]], i0, N);
+      for (std::size_t x = 0; x < C; ++x) {
+        std::size_t y = x;
+        for (; y + 4 <= C; y += 4) {
+          const double* b[4] = {f[order[y]], f[order[y + 1]], f[order[y + 2]], f[order[y + 3]]};
+          double d[4];
+          block_dot4(f[order[x]], b, i0, N, d);
+          for (std::size_t t = 0; t < 4; ++t) G[x * C + y + t] += d[t];
+        }
+        for (; y < C; ++y) G[x * C + y] += block_dot(f[order[x]], f[order[y]], i0, N);
+      }
     const std::lock_guard<std::mutex> lock(mutex_);
     for (std::size_t x = 0; x < C; ++x)
       for (std::size_t y = x; y < C; ++y) gram_.emplace(pair_key(candidates_[order[x]], candidates_[order[y]]), G[x * C + y]);
@@ -229,16 +252,20 @@ private:
       for (std::size_t b = 0; b < B; ++b) values[std::size_t(missing[j0 + b]) * B + b] = 1.;
       pyramid.subdivide_channels(values, B, level_.vertex_count());
       std::vector<std::unique_ptr<Column>> made(B);
+      std::vector<double*> fine(B), coarse(B);
       for (std::size_t b = 0; b < B; ++b) {
         made[b] = std::make_unique<Column>();
         made[b]->fine.resize(N);
-        for (std::size_t i = 0; i < N; ++i) made[b]->fine[i] = values[i * B + b];
-      }
-      pyramid.replay_channels(values, B, level_.vertex_count());
-      for (std::size_t b = 0; b < B; ++b) {
         made[b]->coarse.resize(P);
-        for (std::size_t i = 0; i < P; ++i) made[b]->coarse[i] = values[std::size_t(level_.present()[i]) * B + b];
+        fine[b] = made[b]->fine.data();
+        coarse[b] = made[b]->coarse.data();
       }
+      // vertex by vertex: the channels are read in memory order, each column written in order
+      for (std::size_t i = 0; i < N; ++i)
+        for (std::size_t b = 0; b < B; ++b) fine[b][i] = values[i * B + b];
+      pyramid.replay_channels(values, B, level_.vertex_count());
+      for (std::size_t i = 0; i < P; ++i)
+        for (std::size_t b = 0; b < B; ++b) coarse[b][i] = values[std::size_t(level_.present()[i]) * B + b];
       const std::lock_guard<std::mutex> lock(mutex_);
       for (std::size_t b = 0; b < B; ++b) columns_.emplace(missing[j0 + b], std::move(made[b]));
     }

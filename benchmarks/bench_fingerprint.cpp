@@ -1,6 +1,6 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
 //
-// bench_fingerprint MESH [--loop K] [--copies C] [--check D] [--open-loop]
+// bench_fingerprint MESH [--loop K] [--copies C] [--check D] [--open-loop] [--jobs N]
 //
 // The throughput of fingerprinting: MESH (optionally Loop-subdivided K times first) gets one
 // Watermark_embedder, which then marks C copies (default 10) with the keys buyer-1 ... buyer-C
@@ -13,6 +13,10 @@
 // the copies unless named otherwise; "copies_per_second" counts every copy, "later_copies_per_second" all but
 // the first (which analyses the levels and computes the closed loop's responses, "first_embed_seconds"),
 // "warm_copies_per_second" a second pass over the same keys, once every level they use is prepared.
+// With --jobs N > 1, a second embedder on the same pyramid prepares its levels on N threads
+// (Watermark_embedder::set_preparation_threads) and marks the same keys:
+// "threaded_first_embed_seconds", "threaded_embed_total_seconds" beside "embed_total_seconds",
+// and whether its copies are the same bytes ("threaded_copies_identical").
 
 #include <cgal_wm/io.h>
 #include <cgal_wm/watermark.h>
@@ -43,19 +47,21 @@ namespace {
 using bench::median;
 using bench::seconds_since;
 
-const char* const usage_line = "usage: bench_fingerprint MESH [--loop K] [--copies C] [--check D] [--open-loop]\n";
+const char* const usage_line =
+    "usage: bench_fingerprint MESH [--loop K] [--copies C] [--check D] [--open-loop] [--jobs N]\n";
 
 } // namespace
 
 int main(int argc, char** argv)
 {
-  std::size_t loop = 0, copies = 10, check = 0;
+  std::size_t loop = 0, copies = 10, check = 0, jobs = 1;
   bool open_loop = false;
   bench::Command_line cl("bench_fingerprint", usage_line);
   cl.integer("--loop", loop, 0, 6, "  --loop K     Loop-subdivide the mesh K times first (default 0)\n")
       .integer("--copies", copies, 2, 999999999, "  --copies C   buyers' copies to mark, at least 2 (default 10)\n")
       .integer("--check", check, 1, 999999999, "  --check D    detect only the first D copies (default all)\n")
-      .flag("--open-loop", open_loop, "  --open-loop  the paper's open-loop embedding (default: closed loop)\n");
+      .flag("--open-loop", open_loop, "  --open-loop  the paper's open-loop embedding (default: closed loop)\n")
+      .integer("--jobs", jobs, 1, 1024, "  --jobs N     also prepare the levels on N threads, in a second embedder (default 1: not)\n");
   return cl.run(argc, argv, [&](const std::vector<std::string>& positional) {
     Mesh mesh;
     cgal_wm::read_triangle_mesh(positional[0], mesh);
@@ -98,6 +104,22 @@ int main(int argc, char** argv)
     t0 = std::chrono::steady_clock::now();
     for (std::size_t c = 0; c < copies; ++c) warm_same = warm_same && digest(embedder.embed(keys[c]).positions) == digests[c];
     const double warm_total = seconds_since(t0);
+
+    // A second embedder on the same pyramid, its levels prepared on `jobs` threads.
+    double threaded_first = 0., threaded_total = 0.;
+    bool threaded_same = true;
+    if (jobs > 1) {
+      cgal_wm::Watermark_embedder<K> threaded(mesh, embedder.pyramid(), options);
+      threaded.set_preparation_threads(unsigned(jobs));
+      for (std::size_t c = 0; c < copies; ++c) {
+        t0 = std::chrono::steady_clock::now();
+        const auto r = threaded.embed(keys[c]);
+        const double t = seconds_since(t0);
+        if (c == 0) threaded_first = t;
+        threaded_total += t;
+        threaded_same = threaded_same && digest(r.positions) == digests[c];
+      }
+    }
 
     // Buyer c's detector tests copy c (must detect) and copy c+1 (must not).
     std::vector<double> build_times, detect_times;
@@ -154,6 +176,13 @@ int main(int argc, char** argv)
     out["warm_copies_per_second"] = double(copies) / warm_total;
     out["warm_seconds_per_copy"] = warm_total / double(copies);
     out["warm_copies_identical"] = warm_same;
+    out["embed_total_seconds"] = embed_total;
+    if (jobs > 1) {
+      out["jobs"] = jobs;
+      out["threaded_first_embed_seconds"] = threaded_first;
+      out["threaded_embed_total_seconds"] = threaded_total;
+      out["threaded_copies_identical"] = threaded_same;
+    }
     out["detector_build_seconds"] = median(build_times);
     {
       const auto t1 = std::chrono::steady_clock::now();

@@ -281,9 +281,11 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
                 << todo.size() << " copies...\n";
     auto t = std::chrono::steady_clock::now();
     using Embedder = cgal_wm::Watermark_embedder<Fingerprint_kernel>;
-    const Embedder embedder =
+    Embedder embedder =
         pyramid.make<Fingerprint_kernel>([&](auto p) { return Embedder(original, std::move(p), r.options); },
                                          [&] { return Embedder(original, r.options); });
+    // the first copy on a level computes the level's responses on all the threads
+    embedder.set_preparation_threads(unsigned(r.jobs));
     // written atomically: shards that save it at the same time leave one whole file
     pyramid.save(embedder.pyramid());
     pyramid_seconds = since(t);

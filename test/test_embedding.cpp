@@ -253,6 +253,16 @@ TEST_CASE("a parallel fingerprint run matches the serial one bit for bit, whatev
   }
   // the keys spread over more than one level, so that levels' responses are built concurrently
   CHECK(levels.size() >= 2);
+  // each level's responses computed on three threads, in other blocks of candidates
+  cgal_wm::Watermark_embedder<K> prepared(m);
+  prepared.set_preparation_threads(3);
+  CHECK(prepared.preparation_threads() == 3u);
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    INFO("key " << keys[i] << ", levels prepared on 3 threads");
+    const auto r = prepared.embed(keys[i]);
+    CHECK(r.positions == serial[i].positions);
+    CHECK(r.record.rms == serial[i].record.rms);
+  }
 }
 
 TEST_CASE("embedding is generic: Polyhedron_3 gives the Surface_mesh result", "[embedding][generic]")

@@ -49,7 +49,8 @@ namespace cgal_wm {
 /// Thread safety: `embed()`, `embed_message()` and `extract()` may be called from several
 /// threads at once; the analysed levels and responses they share are built once each under a
 /// lock, and a copy does not depend on which thread or copy built them. Copies of an embedder
-/// share its pyramid, levels and responses.
+/// share its pyramid, levels and responses. `set_preparation_threads()` is not synchronised:
+/// call it before embedding.
 template <typename Kernel = CGAL::Exact_predicates_inexact_constructions_kernel>
 class Watermark_embedder {
 public:
@@ -110,6 +111,11 @@ public:
   const Embedding_options& options() const { return options_; }
   /// The levels searched, finest first (those of the ladder the pyramid reaches).
   const std::vector<std::size_t>& levels() const { return ladder_; }
+  /// Threads that compute a level's closed-loop responses, on the first copy that uses the
+  /// level. Default 1.
+  unsigned preparation_threads() const { return preparation_threads_; }
+  /// Computes them on `n` threads (at least 1); the copies do not depend on it.
+  void set_preparation_threads(unsigned n) { preparation_threads_ = std::max(1u, n); }
 
   /// Embeds `options().bits` random bits drawn from `key`.
   Embedding_result<Kernel> embed(const std::string& key) const
@@ -271,7 +277,7 @@ private:
   {
     std::vector<char> banned(pyramid().fine_vertex_count(), 0);
     for (int round = 0; round < defaults::replacement_rounds && !c.marked.empty(); ++round) {
-      const auto cols = responses_->at(*c.level).columns(c.marked);
+      const auto cols = responses_->at(*c.level).columns(c.marked, preparation_threads_);
       std::vector<double> own(c.marked.size());
       for (std::size_t j = 0; j < own.size(); ++j) own[j] = cols[j]->coarse[std::size_t(c.level->row(c.marked[j].vertex))];
       const auto weak = weak_responders(own);
@@ -283,7 +289,7 @@ private:
 
   internal::Additive_model<Kernel> model(const Choice& choice) const
   {
-    return internal::additive_model(responses_->at(*choice.level), choice.marked);
+    return internal::additive_model(responses_->at(*choice.level), choice.marked, preparation_threads_);
   }
 
   // The paper's offsets of `w` on `choice`, 3 x M coordinate-major (see Coarse_edit).
@@ -378,6 +384,7 @@ private:
   Embedding_options options_;
   std::shared_ptr<const internal::Watermark_original<Kernel>> original_;
   std::shared_ptr<const internal::Response_store<Kernel>> responses_;
+  unsigned preparation_threads_ = 1;
   std::vector<std::size_t> ladder_;
 };
 

@@ -10,6 +10,7 @@
 // are computed once per vertex and shared by every copy: a closed-loop copy is then a small
 // solve and one sum of the marked vertices' fine responses.
 
+#include <cgal_wm/internal/parallel.h>
 #include <cgal_wm/level_selection.h>
 #include <cgal_wm/pyramid.h>
 #include <cgal_wm/record.h>
@@ -53,24 +54,26 @@ public:
 
   const Watermark_level<Kernel>& level() const { return level_; }
 
-  // The columns of `marked`, in that order; missing ones are computed first, in blocks of
-  // channels of at most 2^25 values.
-  std::vector<const Column*> columns(const std::vector<Marked_vertex>& marked) const
+  // The columns of `marked`, in that order; missing ones are computed first, on `threads`
+  // threads, in blocks of channels of at most 2^25 values together. A column and an inner
+  // product do not depend on the blocks or threads.
+  std::vector<const Column*> columns(const std::vector<Marked_vertex>& marked, unsigned threads = 1) const
   {
     std::vector<const Column*> out(marked.size(), nullptr);
     if (lookup(marked, out)) return out;
     const std::lock_guard<std::mutex> compute(compute_mutex_); // one computation at a time
     if (lookup(marked, out)) return out;
+    threads = std::max(1u, threads);
     if (!candidates_.empty() && columns_.empty()) {
-      compute_columns(candidates_);
-      compute_all_products();
+      compute_columns(candidates_, threads);
+      compute_all_products(threads);
       if (lookup(marked, out)) return out;
     }
     std::vector<Index> missing;
     for (std::size_t j = 0; j < marked.size(); ++j)
       if (!out[j] && std::find(missing.begin(), missing.end(), marked[j].vertex) == missing.end())
         missing.push_back(marked[j].vertex);
-    compute_columns(missing);
+    compute_columns(missing, threads);
     lookup(marked, out);
     return out;
   }
@@ -198,7 +201,7 @@ private:
 
   // Every inner product of the candidates' columns, block by block so that the blocks of all
   // columns stay in cache.
-  void compute_all_products() const
+  void compute_all_products(unsigned threads) const
   {
     const std::size_t C = candidates_.size(), N = level_.pyramid().fine_vertex_count();
     std::vector<const double*> f(C);
@@ -210,17 +213,21 @@ private:
     for (std::size_t a = 0; a < C; ++a) order[a] = a;
     std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return candidates_[x] < candidates_[y]; });
     std::vector<double> G(C * C, 0.);
-    for (std::size_t i0 = 0; i0 < N; i0 += block)
-      for (std::size_t x = 0; x < C; ++x) {
-        std::size_t y = x;
-        for (; y + 4 <= C; y += 4) {
-          const double* b[4] = {f[order[y]], f[order[y + 1]], f[order[y + 2]], f[order[y + 3]]};
-          double d[4];
-          block_dot4(f[order[x]], b, i0, N, d);
-          for (std::size_t t = 0; t < 4; ++t) G[x * C + y + t] += d[t];
+    // rows x of G go to the threads in interleaved stripes (row x holds C - x products)
+    const std::size_t stripes = std::min<std::size_t>(C, std::size_t(threads));
+    parallel_for(stripes, threads, [&](std::size_t k) {
+      for (std::size_t i0 = 0; i0 < N; i0 += block)
+        for (std::size_t x = k; x < C; x += stripes) {
+          std::size_t y = x;
+          for (; y + 4 <= C; y += 4) {
+            const double* b[4] = {f[order[y]], f[order[y + 1]], f[order[y + 2]], f[order[y + 3]]};
+            double d[4];
+            block_dot4(f[order[x]], b, i0, N, d);
+            for (std::size_t t = 0; t < 4; ++t) G[x * C + y + t] += d[t];
+          }
+          for (; y < C; ++y) G[x * C + y] += block_dot(f[order[x]], f[order[y]], i0, N);
         }
-        for (; y < C; ++y) G[x * C + y] += block_dot(f[order[x]], f[order[y]], i0, N);
-      }
+    });
     const std::lock_guard<std::mutex> lock(mutex_);
     for (std::size_t x = 0; x < C; ++x)
       for (std::size_t y = x; y < C; ++y) gram_.emplace(pair_key(candidates_[order[x]], candidates_[order[y]]), G[x * C + y]);
@@ -239,16 +246,16 @@ private:
     return all;
   }
 
-  void compute_columns(const std::vector<Index>& missing) const
+  void compute_columns(const std::vector<Index>& missing, unsigned threads) const
   {
     const auto& pyramid = level_.pyramid();
     const std::size_t N = pyramid.fine_vertex_count(), P = level_.present().size();
-    const std::size_t block =
-        std::max<std::size_t>(1, std::min<std::size_t>(missing.size(), (std::size_t(1) << 25) / std::max<std::size_t>(1, N)));
-    std::vector<double> values;
-    for (std::size_t j0 = 0; j0 < missing.size(); j0 += block) {
-      const std::size_t B = std::min(block, missing.size() - j0);
-      values.assign(N * B, 0.);
+    const std::size_t per_thread = (missing.size() + threads - 1) / threads;
+    const std::size_t block = std::max<std::size_t>(
+        1, std::min<std::size_t>(per_thread, (std::size_t(1) << 25) / (std::max<std::size_t>(1, N) * threads)));
+    parallel_for((missing.size() + block - 1) / block, threads, [&](std::size_t k) {
+      const std::size_t j0 = k * block, B = std::min(block, missing.size() - j0);
+      std::vector<double> values(N * B, 0.);
       for (std::size_t b = 0; b < B; ++b) values[std::size_t(missing[j0 + b]) * B + b] = 1.;
       pyramid.subdivide_channels(values, B, level_.vertex_count());
       std::vector<std::unique_ptr<Column>> made(B);
@@ -268,7 +275,7 @@ private:
         for (std::size_t b = 0; b < B; ++b) coarse[b][i] = values[std::size_t(level_.present()[i]) * B + b];
       const std::lock_guard<std::mutex> lock(mutex_);
       for (std::size_t b = 0; b < B; ++b) columns_.emplace(missing[j0 + b], std::move(made[b]));
-    }
+    });
   }
 
   const Watermark_level<Kernel>& level_;
@@ -287,11 +294,12 @@ struct Additive_model {
 };
 
 template <typename Kernel>
-Additive_model<Kernel> additive_model(const Level_response<Kernel>& response, const std::vector<Marked_vertex>& marked)
+Additive_model<Kernel> additive_model(const Level_response<Kernel>& response, const std::vector<Marked_vertex>& marked,
+                                      unsigned threads = 1)
 {
   const std::size_t M = marked.size();
   Additive_model<Kernel> m;
-  m.columns = response.columns(marked);
+  m.columns = response.columns(marked, threads);
   m.J.resize(Eigen::Index(M), Eigen::Index(M));
   for (std::size_t j = 0; j < M; ++j)
     for (std::size_t i = 0; i < M; ++i)

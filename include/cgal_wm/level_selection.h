@@ -9,17 +9,17 @@
 
 #include <cgal_wm/defaults.h>
 #include <cgal_wm/exceptions.h>
+#include <cgal_wm/internal/pyramid_levels.h>
 #include <cgal_wm/pyramid.h>
 #include <cgal_wm/random.h>
 #include <cgal_wm/record.h>
-
-#include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,30 +74,37 @@ public:
 
   /// Analyses `pyramid.original_positions()` down to `n` vertices.
   /// \pre `pyramid.coarse_vertex_count() <= n <= pyramid.fine_vertex_count()`
-  Watermark_level(const Mesh_pyramid<Kernel>& pyramid, std::size_t n)
-      : pyramid_(&pyramid), n_(n), coarse_(pyramid.replay(pyramid.original_positions(), n))
+  Watermark_level(const Mesh_pyramid<Kernel>& pyramid, std::size_t n) : Watermark_level(pyramid, n, nullptr) {}
+
+  /// \cond SKIP_IN_MANUAL
+  // The same, with the connectivity taken from `walk` (moved down to the level), which the
+  // levels of one search share; nullptr walks from the input.
+  Watermark_level(const Mesh_pyramid<Kernel>& pyramid, std::size_t n, internal::Level_walk<Mesh_pyramid<Kernel>>* walk)
+      : pyramid_(&pyramid), n_(n), coarse_(pyramid.replay(pyramid.original_positions(), n)),
+        present_(pyramid.vertices_at(n))
   {
-    const std::size_t N = pyramid.fine_vertex_count();
-    Pyramid_analysis<Kernel> a;
-    a.level = n;
-    a.positions = coarse_;
-    CGAL::Surface_mesh<Point_3> m;
-    const auto ids = extract_level_mesh(pyramid, a, m);
-    present_ = ids;
-    ring_.assign(N, {});
-    min_edge_.assign(N, 0.);
-    for (auto v : vertices(m)) {
-      const Index id = ids[v.idx()];
-      double lm = std::numeric_limits<double>::infinity();
-      for (auto u : CGAL::vertices_around_target(v, m)) {
-        ring_[id].push_back(ids[u.idx()]);
-        lm = std::min(lm, std::sqrt(CGAL::to_double(CGAL::squared_distance(m.point(v), m.point(u)))));
-      }
-      min_edge_[id] = std::isfinite(lm) ? lm : 0.;
+    const std::size_t N = pyramid.fine_vertex_count(), S = pyramid.steps_to(n);
+    // the coarsest level's faces are the pyramid's own; the others come from the walk
+    std::optional<internal::Level_walk<Mesh_pyramid<Kernel>>> own;
+    if (S == pyramid.number_of_steps()) {
+      ring_ = internal::face_rings(N, pyramid.coarse_faces());
+    } else {
+      if (!walk) walk = &own.emplace(pyramid);
+      walk->go_to(S);
+      ring_.assign(N, {});
+      for (Index v : present_) walk->ring(v, ring_[v]);
     }
+    min_edge_.assign(N, 0.);
     row_.assign(N, -1);
-    for (std::size_t i = 0; i < present_.size(); ++i) row_[present_[i]] = std::ptrdiff_t(i);
+    for (std::size_t i = 0; i < present_.size(); ++i) {
+      const Index v = present_[i];
+      row_[v] = std::ptrdiff_t(i);
+      double lm = std::numeric_limits<double>::infinity();
+      for (Index u : ring_[v]) lm = std::min(lm, std::sqrt(CGAL::to_double(CGAL::squared_distance(coarse_[v], coarse_[u]))));
+      min_edge_[v] = std::isfinite(lm) ? lm : 0.;
+    }
   }
+  /// \endcond
 
   /// The level, as a vertex count.
   std::size_t vertex_count() const { return n_; }
@@ -107,7 +114,7 @@ public:
   const std::vector<Point_3>& coarse_positions() const { return coarse_; }
   /// The vertices present on the level, in the order of the level mesh.
   const std::vector<Index>& present() const { return present_; }
-  /// The 1-ring of `v` on the level mesh (empty for a vertex not present).
+  /// The 1-ring of `v` on the level mesh, in increasing index order (empty for a vertex not present).
   const std::vector<Index>& ring(Index v) const { return ring_[v]; }
   /// The length of the shortest level edge at `v` (0 for a vertex not present).
   double min_edge(Index v) const { return min_edge_[v]; }

@@ -2,8 +2,8 @@
 #ifndef CGAL_WM_INTERNAL_PYRAMID_LEVELS_H
 #define CGAL_WM_INTERNAL_PYRAMID_LEVELS_H
 
-// The connectivity of an intermediate level of a Mesh_pyramid, for extract_level_mesh():
-// the recorded collapses replayed on the input connectivity.
+// The connectivity of the intermediate levels of a Mesh_pyramid, for extract_level_mesh() and
+// the level search: the recorded collapses replayed on the input connectivity.
 
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/indexed_mesh.h>
@@ -13,11 +13,105 @@
 #include <CGAL/boost/graph/Euler_operations.h>
 #include <CGAL/boost/graph/iterator.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
 namespace cgal_wm {
 namespace internal {
+
+// The connectivity of the levels of `pyramid`, reached by replaying its collapse sequence on
+// the input connectivity. A walk goes down: reaching S steps after S' <= S collapses only the
+// steps in between, so the levels of a search finest first cost one pass of the sequence in
+// all; asking for a finer level than the current one starts over. Throws Mismatch_error if
+// the sequence does not apply to the pyramid's own mesh. Not thread safe; the pyramid must
+// outlive the walk. It holds a Surface_mesh of the input's size.
+template <typename Pyramid>
+class Level_walk {
+public:
+  explicit Level_walk(const Pyramid& pyramid) : pyramid_(&pyramid) { restart(); }
+
+  // Collapses the first S steps (S <= number_of_steps()).
+  void go_to(std::size_t S)
+  {
+    if (S < done_) restart();
+    for (; done_ < S; ++done_) {
+      const auto& st = pyramid_->steps()[done_];
+      const auto h = halfedge(handle_[st.removed], handle_[st.survivor], sm_);
+      if (!h.second || !CGAL::Euler::does_satisfy_link_condition(edge(h.first, sm_), sm_))
+        throw Mismatch_error("cgal_wm: the pyramid's collapse sequence does not apply to its own mesh");
+      // The connectivity of a half-edge collapse does not depend on the direction; only the
+      // identity of the surviving handle does, and it is set here.
+      const auto kept = CGAL::Euler::collapse_edge(edge(h.first, sm_), sm_);
+      id_[kept] = st.survivor;
+      handle_[st.survivor] = kept;
+    }
+  }
+
+  // The steps collapsed.
+  std::size_t steps() const { return done_; }
+
+  // The faces of the current level, as vertex-index triples.
+  std::vector<Face_indices> faces() const
+  {
+    std::vector<Face_indices> out;
+    out.reserve(sm_.number_of_faces());
+    for (auto f : CGAL::faces(sm_)) {
+      Face_indices t{};
+      int k = 0;
+      for (auto v : CGAL::vertices_around_face(halfedge(f, sm_), sm_)) t[k++] = id_[v];
+      out.push_back(t);
+    }
+    return out;
+  }
+
+  // The neighbours of vertex `v` (present on the current level) on that level, in increasing
+  // index order, into `out` (cleared first).
+  void ring(Index v, std::vector<Index>& out) const
+  {
+    out.clear();
+    for (auto u : CGAL::vertices_around_target(halfedge(handle_[v], sm_), sm_)) out.push_back(id_[u]);
+    std::sort(out.begin(), out.end());
+  }
+
+private:
+  using SM = CGAL::Surface_mesh<CGAL::Exact_predicates_inexact_constructions_kernel::Point_3>;
+
+  void restart()
+  {
+    std::vector<SM::Point> pts(pyramid_->fine_vertex_count(), SM::Point(0, 0, 0));
+    sm_ = make_surface_mesh(pts, pyramid_->fine_faces());
+    handle_.assign(pts.size(), SM::Vertex_index());
+    id_ = sm_.template add_property_map<SM::Vertex_index, Index>("v:cgal_wm_id", 0).first;
+    for (auto v : vertices(sm_)) {
+      handle_[v.idx()] = v;
+      id_[v] = Index(v.idx());
+    }
+    done_ = 0;
+  }
+
+  const Pyramid* pyramid_;
+  SM sm_;
+  std::vector<SM::Vertex_index> handle_;
+  typename SM::template Property_map<SM::Vertex_index, Index> id_;
+  std::size_t done_ = 0;
+};
+
+// The neighbours of each of `n` vertices in `faces`, in increasing index order.
+inline std::vector<std::vector<Index>> face_rings(std::size_t n, const std::vector<Face_indices>& faces)
+{
+  std::vector<std::vector<Index>> ring(n);
+  for (const auto& f : faces)
+    for (int k = 0; k < 3; ++k) {
+      ring[f[k]].push_back(f[(k + 1) % 3]);
+      ring[f[k]].push_back(f[(k + 2) % 3]);
+    }
+  for (auto& r : ring) {
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+  }
+  return ring;
+}
 
 // The faces of the level reached after the first S collapses of `pyramid`, as vertex-index
 // triples; throws Mismatch_error if the sequence does not apply to the pyramid's own mesh.
@@ -25,34 +119,9 @@ template <typename Pyramid>
 std::vector<Face_indices> level_faces(const Pyramid& pyramid, std::size_t S)
 {
   if (S == pyramid.number_of_steps()) return pyramid.coarse_faces();
-  using SM = CGAL::Surface_mesh<CGAL::Exact_predicates_inexact_constructions_kernel::Point_3>;
-  std::vector<SM::Point> pts(pyramid.fine_vertex_count(), SM::Point(0, 0, 0));
-  SM sm = make_surface_mesh(pts, pyramid.fine_faces());
-  std::vector<SM::Vertex_index> handle(pts.size());
-  auto id = sm.add_property_map<SM::Vertex_index, Index>("v:cgal_wm_id", 0).first;
-  for (auto v : vertices(sm)) {
-    handle[v.idx()] = v;
-    id[v] = Index(v.idx());
-  }
-  for (std::size_t s = 0; s < S; ++s) {
-    const auto& st = pyramid.steps()[s];
-    const auto h = halfedge(handle[st.removed], handle[st.survivor], sm);
-    if (!h.second || !CGAL::Euler::does_satisfy_link_condition(edge(h.first, sm), sm))
-      throw Mismatch_error("cgal_wm: the pyramid's collapse sequence does not apply to its own mesh");
-    // The connectivity of a half-edge collapse does not depend on the direction; only the
-    // identity of the surviving handle does, and it is set here.
-    const auto kept = CGAL::Euler::collapse_edge(edge(h.first, sm), sm);
-    id[kept] = st.survivor;
-    handle[st.survivor] = kept;
-  }
-  std::vector<Face_indices> out;
-  for (auto f : faces(sm)) {
-    Face_indices t{};
-    int k = 0;
-    for (auto v : CGAL::vertices_around_face(halfedge(f, sm), sm)) t[k++] = id[v];
-    out.push_back(t);
-  }
-  return out;
+  Level_walk<Pyramid> walk(pyramid);
+  walk.go_to(S);
+  return walk.faces();
 }
 
 } // namespace internal

@@ -22,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <type_traits>
 
 namespace cgal_wm {
@@ -59,7 +60,8 @@ public:
   double max_normal_change() const { return max_normal_change_; }
 
   // The analysed level of `n` vertices, built on first request (once, even when several
-  // threads ask at the same time) and kept.
+  // threads ask at the same time) and kept. The levels share one walk down the collapse
+  // sequence (a mesh of the original's size, kept with the levels).
   const Watermark_level<Kernel>& level(std::size_t n) const
   {
     Slot* slot;
@@ -69,7 +71,12 @@ public:
       if (!s) s = std::make_unique<Slot>();
       slot = s.get();
     }
-    std::call_once(slot->once, [&] { slot->level = std::make_unique<const Watermark_level<Kernel>>(pyramid_, n); });
+    std::call_once(slot->once, [&] {
+      // the walk is shared by the levels, which a search asks for finest first
+      const std::lock_guard<std::mutex> lock(walk_mutex_);
+      if (!walk_) walk_.emplace(pyramid_);
+      slot->level = std::make_unique<const Watermark_level<Kernel>>(pyramid_, n, &*walk_);
+    });
     return *slot->level;
   }
 
@@ -96,6 +103,8 @@ private:
   std::uint64_t digest_ = 0;
   mutable std::mutex mutex_;
   mutable std::map<std::size_t, std::unique_ptr<Slot>> levels_;
+  mutable std::mutex walk_mutex_; // taken after a slot's once, never with mutex_
+  mutable std::optional<Level_walk<Mesh_pyramid<Kernel>>> walk_;
 };
 
 // Whether `tm` (positions read through the `vertex_point_map` of `np`) is the original of

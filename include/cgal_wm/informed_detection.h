@@ -38,6 +38,7 @@
 #include <cgal_wm/internal/geometry.h>
 #include <cgal_wm/internal/linear_filters.h>
 #include <cgal_wm/internal/parallel.h>
+#include <cgal_wm/internal/unit_responses.h>
 #include <cgal_wm/payload.h>
 #include <cgal_wm/pyramid.h>
 #include <cgal_wm/random.h>
@@ -222,29 +223,33 @@ private:
   // B_j by zero-detail synthesis of unit offsets, and the closed loop's linear model: J, the
   // re-analysed response at the marked vertices (replay of B_j), and the regularised
   // Gauss-Newton map (J^T J + l I)^-1 J^T from goals to coarse offsets (watermark.h).
-  // Blocks of marked vertices go to `threads` threads, each block's channels holding at most
-  // 2^24 / threads values; every channel is synthesised and replayed alone, so the responses
-  // do not depend on the blocks.
+  // Blocks of marked vertices go to `threads` threads, the blocks holding at most 2^24 values
+  // together (internal::unit_responses()); the responses do not depend on the blocks.
   void compute_responses(const Mesh_pyramid<Kernel>& pyramid, unsigned threads)
   {
     const std::size_t N = vertex_count(), M = record_.marked.size();
-    const std::size_t per_thread = (M + threads - 1) / std::max<std::size_t>(1, threads);
-    const std::size_t block = std::max<std::size_t>(
-        1, std::min<std::size_t>(per_thread, (std::size_t(1) << 24) / (std::max<std::size_t>(1, N) * threads)));
+    std::vector<internal::Index> marked(M);
+    for (std::size_t j = 0; j < M; ++j) marked[j] = record_.marked[j].vertex;
     responses_.assign(N * M, 0.);
     Eigen::MatrixXd J(M, M);
-    internal::parallel_for((M + block - 1) / block, threads, [&](std::size_t k) {
-      const std::size_t j0 = k * block, B = std::min(block, M - j0);
-      std::vector<double> values(N * B, 0.);
-      for (std::size_t b = 0; b < B; ++b) values[std::size_t(record_.marked[j0 + b].vertex) * B + b] = 1.;
-      pyramid.subdivide_channels(values, B, record_.level);
-      for (std::size_t i = 0; i < N; ++i)
-        std::copy_n(values.begin() + std::ptrdiff_t(i * B), B, responses_.begin() + std::ptrdiff_t(i * M + j0));
-      pyramid.replay_channels(values, B, record_.level);
-      for (std::size_t i = 0; i < M; ++i)
-        for (std::size_t b = 0; b < B; ++b)
-          J(Eigen::Index(i), Eigen::Index(j0 + b)) = values[std::size_t(record_.marked[i].vertex) * B + b];
-    });
+    internal::unit_responses(
+        pyramid, record_.level, marked, threads, std::size_t(1) << 24,
+        [&](std::size_t j0, std::size_t B, const std::vector<double>& values) {
+          for (std::size_t i = 0; i < N; ++i)
+            std::copy_n(values.begin() + std::ptrdiff_t(i * B), B, responses_.begin() + std::ptrdiff_t(i * M + j0));
+        },
+        [&](std::size_t j0, std::size_t B, const std::vector<double>& values) {
+          for (std::size_t i = 0; i < M; ++i)
+            for (std::size_t b = 0; b < B; ++b)
+              J(Eigen::Index(i), Eigen::Index(j0 + b)) = values[std::size_t(marked[i]) * B + b];
+        });
+    set_linear_model(J);
+  }
+
+  // J and the map from goals to offsets it gives.
+  void set_linear_model(const Eigen::MatrixXd& J)
+  {
+    const std::size_t M = record_.marked.size();
     coarse_response_ = J;
     if (record_.closed_loop && M > 0) {
       Eigen::MatrixXd Nm = J.transpose() * J;

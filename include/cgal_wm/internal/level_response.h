@@ -11,6 +11,7 @@
 // solve and one sum of the marked vertices' fine responses.
 
 #include <cgal_wm/internal/parallel.h>
+#include <cgal_wm/internal/unit_responses.h>
 #include <cgal_wm/level_selection.h>
 #include <cgal_wm/pyramid.h>
 #include <cgal_wm/record.h>
@@ -248,34 +249,27 @@ private:
 
   void compute_columns(const std::vector<Index>& missing, unsigned threads) const
   {
-    const auto& pyramid = level_.pyramid();
-    const std::size_t N = pyramid.fine_vertex_count(), P = level_.present().size();
-    const std::size_t per_thread = (missing.size() + threads - 1) / threads;
-    const std::size_t block = std::max<std::size_t>(
-        1, std::min<std::size_t>(per_thread, (std::size_t(1) << 25) / (std::max<std::size_t>(1, N) * threads)));
-    parallel_for((missing.size() + block - 1) / block, threads, [&](std::size_t k) {
-      const std::size_t j0 = k * block, B = std::min(block, missing.size() - j0);
-      std::vector<double> values(N * B, 0.);
-      for (std::size_t b = 0; b < B; ++b) values[std::size_t(missing[j0 + b]) * B + b] = 1.;
-      pyramid.subdivide_channels(values, B, level_.vertex_count());
-      std::vector<std::unique_ptr<Column>> made(B);
-      std::vector<double*> fine(B), coarse(B);
-      for (std::size_t b = 0; b < B; ++b) {
-        made[b] = std::make_unique<Column>();
-        made[b]->fine.resize(N);
-        made[b]->coarse.resize(P);
-        fine[b] = made[b]->fine.data();
-        coarse[b] = made[b]->coarse.data();
-      }
-      // vertex by vertex: the channels are read in memory order, each column written in order
-      for (std::size_t i = 0; i < N; ++i)
-        for (std::size_t b = 0; b < B; ++b) fine[b][i] = values[i * B + b];
-      pyramid.replay_channels(values, B, level_.vertex_count());
-      for (std::size_t i = 0; i < P; ++i)
-        for (std::size_t b = 0; b < B; ++b) coarse[b][i] = values[std::size_t(level_.present()[i]) * B + b];
-      const std::lock_guard<std::mutex> lock(mutex_);
-      for (std::size_t b = 0; b < B; ++b) columns_.emplace(missing[j0 + b], std::move(made[b]));
-    });
+    const std::size_t N = level_.pyramid().fine_vertex_count(), P = level_.present().size();
+    std::vector<std::unique_ptr<Column>> made(missing.size());
+    unit_responses(
+        level_.pyramid(), level_.vertex_count(), missing, threads, std::size_t(1) << 25,
+        [&](std::size_t j0, std::size_t B, const std::vector<double>& values) {
+          for (std::size_t b = 0; b < B; ++b) {
+            made[j0 + b] = std::make_unique<Column>();
+            made[j0 + b]->fine.resize(N);
+            made[j0 + b]->coarse.resize(P);
+          }
+          // vertex by vertex: the channels are read in memory order, each column written in order
+          for (std::size_t i = 0; i < N; ++i)
+            for (std::size_t b = 0; b < B; ++b) made[j0 + b]->fine[i] = values[i * B + b];
+        },
+        [&](std::size_t j0, std::size_t B, const std::vector<double>& values) {
+          for (std::size_t i = 0; i < P; ++i)
+            for (std::size_t b = 0; b < B; ++b)
+              made[j0 + b]->coarse[i] = values[std::size_t(level_.present()[i]) * B + b];
+        });
+    const std::lock_guard<std::mutex> lock(mutex_);
+    for (std::size_t j = 0; j < missing.size(); ++j) columns_.emplace(missing[j], std::move(made[j]));
   }
 
   const Watermark_level<Kernel>& level_;

@@ -784,3 +784,43 @@ TEST_CASE("the informed readings on several threads are the serial ones bit for 
   CHECK(d3.surface_z == d1.surface_z);
   CHECK(d3.informed_filter == d1.informed_filter);
 }
+
+TEST_CASE("a detector sharing a closed-loop embedder reads its responses, the same numbers", "[informed][embedder]")
+{
+  const Marked_head h;
+  const auto& marked = h.marked;
+  REQUIRE(marked.record.closed_loop);
+  // the embedder computed the columns of every candidate of the record's level
+  const auto& level = h.e.shared_original()->level(marked.record.level);
+  const auto* responses = h.e.shared_responses()->find(level);
+  REQUIRE(responses != nullptr);
+  const auto cols = responses->known_columns(marked.record.marked);
+  REQUIRE(cols.size() == marked.record.marked.size());
+  const std::size_t M = cols.size();
+  cgal_wm::internal::Known_responses known;
+  known.J.resize(Eigen::Index(M), Eigen::Index(M));
+  for (std::size_t j = 0; j < M; ++j) {
+    known.fine.push_back(cols[j]->fine.data());
+    for (std::size_t i = 0; i < M; ++i)
+      known.J(Eigen::Index(i), Eigen::Index(j)) = cols[j]->coarse[std::size_t(level.row(marked.record.marked[i].vertex))];
+  }
+  const cgal_wm::Informed_reference<K> read(h.e.pyramid(), marked.record, 1, &known);
+  CHECK(read.responses() == h.ref.responses());
+  CHECK(read.coarse_response() == h.ref.coarse_response());
+  CHECK(read.goal_to_offset() == h.ref.goal_to_offset());
+  // known responses of another record are not taken
+  cgal_wm::internal::Known_responses short_one = known;
+  short_one.fine.pop_back();
+  const cgal_wm::Informed_reference<K> computed(h.e.pyramid(), marked.record, 1, &short_one);
+  CHECK(computed.responses() == h.ref.responses());
+  // and through the detector: the one sharing the embedder decides as one built from the mesh
+  Mesh copy = with_positions(h.m, marked.positions);
+  cgal_wm::add_uniform_noise(copy, 0.003, 5);
+  cgal_wm::simplify(copy, 0.5, cgal_wm::Simplification_placement::lindstrom_turk);
+  const auto shared = cgal_wm::Watermark_detector<K>(h.e, marked.record).detect_copy(copy, "owner");
+  const auto rebuilt = cgal_wm::Watermark_detector<K>(h.m, marked.record).detect_copy(copy, "owner");
+  INFO("p " << shared.p_value << ", informed z " << shared.informed_z);
+  CHECK(shared.p_value == rebuilt.p_value);
+  CHECK(shared.informed_z == rebuilt.informed_z);
+  CHECK(shared.surface_z == rebuilt.surface_z);
+}

@@ -111,10 +111,11 @@ public:
 
   /// Shares the pyramid and analysed levels of `embedder` (which marked the copies of
   /// `record`): no rebuild, so a model shop can test a leaked copy against every buyer's
-  /// record cheaply.
+  /// record cheaply. The informed detector's reference takes the marked vertices' responses
+  /// from the embedder's closed loop when it computed them (the same numbers).
   /// \throws Record_error if `record` was not made from the embedder's original and options.
   Watermark_detector(const Watermark_embedder<Kernel>& embedder, const Watermark_record& record)
-      : record_(record), original_(embedder.shared_original())
+      : record_(record), original_(embedder.shared_original()), embedder_responses_(embedder.shared_responses())
   {
     const auto& o = *original_;
     if (record.original_digest != o.digest() || record.vertices != o.pyramid().fine_vertex_count() ||
@@ -239,7 +240,23 @@ private:
   const Informed_reference<Kernel>& informed_reference() const
   {
     std::call_once(informed_->once, [&] {
-      informed_->reference = std::make_unique<const Informed_reference<Kernel>>(pyramid(), record_, extraction_threads_);
+      // a closed-loop embedder that made the record holds its marked vertices' responses
+      std::optional<internal::Known_responses> known;
+      const auto* level = embedder_responses_ ? embedder_responses_->find(*level_) : nullptr;
+      std::vector<const typename internal::Level_response<Kernel>::Column*> cols;
+      if (level) cols = level->known_columns(record_.marked);
+      if (!record_.marked.empty() && cols.size() == record_.marked.size()) {
+        const std::size_t M = cols.size();
+        known.emplace();
+        known->J.resize(Eigen::Index(M), Eigen::Index(M));
+        for (std::size_t j = 0; j < M; ++j) {
+          known->fine.push_back(cols[j]->fine.data());
+          for (std::size_t i = 0; i < M; ++i)
+            known->J(Eigen::Index(i), Eigen::Index(j)) = cols[j]->coarse[std::size_t(level_->row(record_.marked[i].vertex))];
+        }
+      }
+      informed_->reference = std::make_unique<const Informed_reference<Kernel>>(
+          pyramid(), record_, extraction_threads_, known ? &*known : nullptr);
     });
     return *informed_->reference;
   }
@@ -303,6 +320,7 @@ private:
 
   Watermark_record record_;
   std::shared_ptr<const internal::Watermark_original<Kernel>> original_;
+  std::shared_ptr<const internal::Response_store<Kernel>> embedder_responses_; // null unless made from an embedder
   const Watermark_level<Kernel>* level_ = nullptr;
   std::optional<Extractor> extractor_;
   Detection_statistic statistic_ = defaults::statistic;

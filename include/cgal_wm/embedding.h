@@ -173,6 +173,8 @@ public:
   /// \cond SKIP_IN_MANUAL
   // The original as the detector shares it (Watermark_detector(embedder, record)).
   const std::shared_ptr<const internal::Watermark_original<Kernel>>& shared_original() const { return original_; }
+  // The closed loop's responses, which such a detector reads instead of computing them again.
+  const std::shared_ptr<const internal::Response_store<Kernel>>& shared_responses() const { return responses_; }
   /// \endcond
 
 private:

@@ -156,6 +156,18 @@ inline std::vector<int> informed_reference_bits(const Watermark_record& record, 
 
 } // namespace internal
 
+namespace internal {
+
+// Unit responses of a record's marked vertices known before (an embedder's closed-loop
+// columns): the fine column of each, in record order (N values each), and J (see
+// Informed_reference::coarse_response()).
+struct Known_responses {
+  std::vector<const double*> fine;
+  Eigen::MatrixXd J;
+};
+
+} // namespace internal
+
 /// \ingroup cgal_wm_informed
 /// What the informed detector precomputes once per original and record: the fine-mesh
 /// responses `B_j` of the marked vertices and the original's 1-rings (with their cotangent
@@ -175,6 +187,15 @@ public:
   ///   marked vertices; the reference does not depend on it). Default 1.
   /// \throws Record_error if the record does not belong to the pyramid's original or level.
   Informed_reference(const Mesh_pyramid<Kernel>& pyramid, const Watermark_record& record, unsigned threads = 1)
+      : Informed_reference(pyramid, record, threads, nullptr)
+  {
+  }
+
+  /// \cond SKIP_IN_MANUAL
+  // The same, with the marked vertices' responses taken from `known` when it is not null (the
+  // embedder's closed-loop columns, which are the same numbers) instead of computed.
+  Informed_reference(const Mesh_pyramid<Kernel>& pyramid, const Watermark_record& record, unsigned threads,
+                     const internal::Known_responses* known)
       : record_(record)
   {
     const std::size_t N = pyramid.fine_vertex_count();
@@ -196,8 +217,18 @@ public:
     for (const auto& p : pyramid.original_positions())
       for (int c = 0; c < 3; ++c) original_.push_back(CGAL::to_double(p[c]));
     internal::set_weighted_rows(adjacency_, faces_, original_);
-    compute_responses(pyramid, std::max(1u, threads));
+    if (known && known->fine.size() == record.marked.size() && std::size_t(known->J.rows()) == record.marked.size() &&
+        std::size_t(known->J.cols()) == record.marked.size()) {
+      const std::size_t M = record.marked.size();
+      responses_.resize(N * M);
+      for (std::size_t i = 0; i < N; ++i)
+        for (std::size_t j = 0; j < M; ++j) responses_[i * M + j] = known->fine[j][i];
+      set_linear_model(known->J);
+    } else {
+      compute_responses(pyramid, std::max(1u, threads));
+    }
   }
+  /// \endcond
 
   /// The record.
   const Watermark_record& record() const { return record_; }

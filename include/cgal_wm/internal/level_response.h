@@ -79,6 +79,14 @@ public:
     return out;
   }
 
+  // The columns of `marked` if all are computed already (nothing is computed), else empty.
+  std::vector<const Column*> known_columns(const std::vector<Marked_vertex>& marked) const
+  {
+    std::vector<const Column*> out(marked.size(), nullptr);
+    if (!lookup(marked, out)) out.clear();
+    return out;
+  }
+
   // G(i, j) = <fine_i, fine_j> for the columns of `marked` (as returned by columns()).
   Eigen::MatrixXd gram(const std::vector<Marked_vertex>& marked, const std::vector<const Column*>& cols) const
   {
@@ -315,6 +323,14 @@ public:
     auto& slot = levels_[&level];
     if (!slot) slot = std::make_unique<const Level_response<Kernel>>(level, min_edge_);
     return *slot;
+  }
+
+  // The responses of `level` if they were created, else null.
+  const Level_response<Kernel>* find(const Watermark_level<Kernel>& level) const
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = levels_.find(&level);
+    return it == levels_.end() ? nullptr : it->second.get();
   }
 
 private:

@@ -465,7 +465,7 @@ void print_detection(const cgal_wm::Detection_result& d, double pfa, std::size_t
 int cmd_detect(const std::vector<std::string>& args)
 {
   const std::string usage = "cgal_wm detect ORIGINAL SUSPECT... (--key-file FILE | --key KEY) --record FILE [--max-pfa P] "
-                            "[--statistic S] [--pyramid FILE] [--jobs N] [--json]";
+                            "[--statistic S] [--weights W] [--pyramid FILE] [--jobs N] [--json]";
   po::options_description o("detect options (the key may also come from the environment variable CGAL_WM_KEY)");
   o.add_options()("original", po::value<std::string>()->required(), "the original (unmarked) mesh")(
       "suspect", po::value<std::vector<std::string>>()->required(),
@@ -478,6 +478,9 @@ int cmd_detect(const std::vector<std::string>& args)
       "statistic", po::value<std::string>()->default_value(cgal_wm::statistic_name(cgal_wm::defaults::statistic)),
       "what the decision rests on: sign (the sign test), informed (amplitudes against the original, "
       "an estimated smoothing filter) or combined (both, union bound; the default)")(
+      "weights", po::value<std::string>()->default_value("adaptive"),
+      "how the informed detector weighs the bits: adaptive (by the noise the suspect shows; the default) or "
+      "decorrelating (each bit freed of its neighbours, as when the mark dominates)")(
       "pyramid", po::value<std::string>(),
       "the original's pyramid, saved: read from this file when it exists (it must be ORIGINAL's, with the "
       "record's settings), else built and saved there for the next run")(
@@ -501,6 +504,9 @@ int cmd_detect(const std::vector<std::string>& args)
   } catch (const cgal_wm::Error&) {
     throw Usage_error("detect: --statistic takes sign, informed or combined");
   }
+  const std::string weights = vm["weights"].as<std::string>();
+  if (weights != "adaptive" && weights != "decorrelating")
+    throw Usage_error("detect: --weights takes adaptive or decorrelating");
   const auto suspects = vm["suspect"].as<std::vector<std::string>>();
   const std::string original_path = vm["original"].as<std::string>();
 
@@ -532,6 +538,7 @@ int cmd_detect(const std::vector<std::string>& args)
   pyramid.save(detector.pyramid());
   detector.set_statistic(statistic);
   detector.set_extraction_threads(jobs);
+  detector.set_noise_adaptive_weights(weights == "adaptive");
   // a suspect read as a point set is tested as one
   auto detect = [&](const Mesh& mesh, const std::vector<Kernel::Point_3>& points) {
     return points.empty() ? detector.detect_copy(original, mesh, key, pfa, copy_options)
@@ -543,6 +550,7 @@ int cmd_detect(const std::vector<std::string>& args)
       json j = detection_json(d, pfa, dropped);
       j["suspect_repairs"] = repaired.empty() ? json(nullptr) : json(repaired);
       j["suspect_point_set"] = !first_points.empty();
+      j["informed_weights"] = weights;
       pyramid.add_to(j);
       j["seconds"] = clock.seconds();
       print_json(j);
@@ -590,6 +598,7 @@ int cmd_detect(const std::vector<std::string>& args)
     j["suspects"] = suspects.size();
     j["suspects_detected"] = detected;
     j["suspects_not_tested"] = failed;
+    j["informed_weights"] = weights;
     pyramid.add_to(j);
     j["results"] = results;
     j["seconds"] = clock.seconds();

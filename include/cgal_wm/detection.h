@@ -41,8 +41,8 @@ namespace cgal_wm {
 /// Thread safety: everything the sign test needs is computed in the constructors; the informed
 /// detector's reference is built on its first use under `std::call_once`. The `detect`
 /// functions are const and may run in several threads at once. `set_extractor()`,
-/// `set_statistic()` and `set_extraction_threads()` are not synchronised: call them before
-/// sharing the detector.
+/// `set_statistic()`, `set_extraction_threads()` and `set_noise_adaptive_weights()` are not
+/// synchronised: call them before sharing the detector.
 template <typename Kernel = CGAL::Exact_predicates_inexact_constructions_kernel>
 class Watermark_detector {
 public:
@@ -146,6 +146,12 @@ public:
   /// synchronised, like set_extractor()). Registration and resampling take theirs from
   /// `Copy_detection_options`.
   void set_extraction_threads(unsigned n) { extraction_threads_ = std::max(1u, n); }
+  /// Whether the informed detector weighs the bits by the noise the suspect shows
+  /// (`Informed_detection_options::adapt_to_noise`). Default true.
+  bool noise_adaptive_weights() const { return noise_adaptive_weights_; }
+  /// With `false`, every informed reading uses the decorrelating estimate (not synchronised,
+  /// like set_extractor()).
+  void set_noise_adaptive_weights(bool on) { noise_adaptive_weights_ = on; }
 
   /// Tests positions in the original's connectivity and vertex order for the watermark of
   /// `key`, at false-positive rate `max_false_positive_rate`. Vertices flagged in `missing`
@@ -269,6 +275,7 @@ private:
     Informed_detection_options o;
     o.max_false_positive_rate = pfa;
     o.threads = extraction_threads_;
+    o.adapt_to_noise = noise_adaptive_weights_;
     const Informed_reference<Kernel>& ref = informed_reference();
     Informed_observation obs = observe_informed(ref, suspect, missing, o);
     if (surface) { // the vertex reading replaces the resampled one when it explains the copy better
@@ -325,6 +332,7 @@ private:
   std::optional<Extractor> extractor_;
   Detection_statistic statistic_ = defaults::statistic;
   unsigned extraction_threads_ = 1;
+  bool noise_adaptive_weights_ = true;
   std::shared_ptr<Informed_cache> informed_ = std::make_shared<Informed_cache>();
 };
 

@@ -212,6 +212,12 @@ s=$(status_of "$tool" detect "$work/original.off" "$work/original.off" --key k1 
 check "the informed detector does not detect the unmarked original" test "$s" -eq 1
 s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key k1 --record "$work/marked.off.wmrec" --statistic median)
 check "an unknown statistic is a usage error" test "$s" -eq 2
+s=$(status_of "$tool" detect "$work/original.off" "$work/smoothed.off" --key k1 --record "$work/marked.off.wmrec" --weights decorrelating --json)
+check "detect --weights decorrelating decides (exit 0 or 1)" test "$s" -le 1
+check "the weights are reported" grep -q '"informed_weights":"decorrelating"' "$work/out"
+check "the default weights are the adaptive ones" grep -q '"informed_weights":"adaptive"' "$work/smoothed.json"
+s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key k1 --record "$work/marked.off.wmrec" --weights equal)
+check "unknown weights are a usage error" test "$s" -eq 2
 # a non-manifold suspect (vertex clustering leaves a soup) is read, repaired and decided
 s=$(status_of "$tool" attack cluster "$work/marked.off" "$work/clustered.off" --cell 0.01)
 check "attack cluster exits 0" test "$s" -eq 0

@@ -29,6 +29,9 @@ struct Case {
   std::string call = {};                  // the `cgal_wm attack` arguments, filled by with_calls()
 };
 
+// True for the attacks that add another owner's watermark: their residual is a mark, not noise.
+inline bool adds_another_mark(const Case& c) { return c.attack == "second-mark" || c.attack == "combined"; }
+
 inline std::vector<Case> all_cases()
 {
   std::vector<Case> c;

@@ -172,7 +172,9 @@ inline void bound_table(std::ostream& os, const json& all, const std::vector<Cas
         "knowing the mark's displacement field exactly would reach if the measured attack residual were white "
         "noise (mean over runs). A weighted sum of n signs cannot pass z = sqrt(n) (15.8 for 250 bits, 8 for 64), so "
         "share = mean of z / min(bound, sqrt(n)), n the bits not erased. Above 1 means the filter fit recovers what a "
-        "white-noise model of the attack counts as lost; no bound where the attack left no residual.\n\n"
+        "white-noise model of the attack counts as lost; no bound where the attack left no residual. ‡: the attack "
+        "adds another owner's mark (the combined chain too), a signal in the band of ours and at the paper's strength, "
+        "not white noise: there the bound overstates what any detector can reach.\n\n"
         "| attack | paper: z | bound | share | benchmark: z | bound | share |\n|---|---|---|---|---|---|---|\n";
   auto cells = [&](const std::map<std::string, Summary>& s, const std::string& label) {
     if (!s.count(label)) return std::string(" | | |");
@@ -182,7 +184,9 @@ inline void bound_table(std::ostream& os, const json& all, const std::vector<Cas
     else c += " | |";
     return c;
   };
-  for (const auto& c : cases) os << "| " << c.label << " |" << cells(paper, c.label) << cells(bench, c.label) << "\n";
+  for (const auto& c : cases)
+    os << "| " << c.label << (adds_another_mark(c) ? " ‡" : "") << " |" << cells(paper, c.label) << cells(bench, c.label)
+       << "\n";
 }
 
 inline void per_mesh_table(std::ostream& os, const json& all, const std::vector<Case>& cases)

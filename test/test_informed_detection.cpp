@@ -824,3 +824,24 @@ TEST_CASE("a detector sharing a closed-loop embedder reads its responses, the sa
   CHECK(shared.informed_z == rebuilt.informed_z);
   CHECK(shared.surface_z == rebuilt.surface_z);
 }
+
+TEST_CASE("the detector's weights follow set_noise_adaptive_weights()", "[informed][weights]")
+{
+  const Marked_head h;
+  Mesh noisy = with_positions(h.m, h.marked.positions);
+  cgal_wm::add_uniform_noise(noisy, 0.003, 17);
+  const auto positions = positions_of(noisy);
+  cgal_wm::Watermark_detector<K> det(h.e, h.marked.record);
+  CHECK(det.noise_adaptive_weights());
+  cgal_wm::Informed_detection_options adaptive, decorrelating;
+  decorrelating.adapt_to_noise = false;
+  const auto a = cgal_wm::decide_informed(h.marked.record, cgal_wm::observe_informed(h.ref, positions, nullptr, adaptive), "owner");
+  const auto d =
+      cgal_wm::decide_informed(h.marked.record, cgal_wm::observe_informed(h.ref, positions, nullptr, decorrelating), "owner");
+  INFO("z adaptive " << a.z << ", decorrelating " << d.z);
+  REQUIRE(a.z != d.z);
+  CHECK(det.detect(positions, "owner").informed_z == a.z);
+  det.set_noise_adaptive_weights(false);
+  CHECK_FALSE(det.noise_adaptive_weights());
+  CHECK(det.detect(positions, "owner").informed_z == d.z);
+}

@@ -796,14 +796,9 @@ TEST_CASE("a detector sharing a closed-loop embedder reads its responses, the sa
   REQUIRE(responses != nullptr);
   const auto cols = responses->known_columns(marked.record.marked);
   REQUIRE(cols.size() == marked.record.marked.size());
-  const std::size_t M = cols.size();
   cgal_wm::internal::Known_responses known;
-  known.J.resize(Eigen::Index(M), Eigen::Index(M));
-  for (std::size_t j = 0; j < M; ++j) {
-    known.fine.push_back(cols[j]->fine.data());
-    for (std::size_t i = 0; i < M; ++i)
-      known.J(Eigen::Index(i), Eigen::Index(j)) = cols[j]->coarse[std::size_t(level.row(marked.record.marked[i].vertex))];
-  }
+  for (const auto* c : cols) known.fine.push_back(c->fine.data());
+  known.J = cgal_wm::internal::coarse_response(*responses, marked.record.marked, cols);
   const cgal_wm::Informed_reference<K> read(h.e.pyramid(), marked.record, 1, &known);
   CHECK(read.responses() == h.ref.responses());
   CHECK(read.coarse_response() == h.ref.coarse_response());

@@ -252,14 +252,9 @@ private:
       std::vector<const typename internal::Level_response<Kernel>::Column*> cols;
       if (level) cols = level->known_columns(record_.marked);
       if (!record_.marked.empty() && cols.size() == record_.marked.size()) {
-        const std::size_t M = cols.size();
         known.emplace();
-        known->J.resize(Eigen::Index(M), Eigen::Index(M));
-        for (std::size_t j = 0; j < M; ++j) {
-          known->fine.push_back(cols[j]->fine.data());
-          for (std::size_t i = 0; i < M; ++i)
-            known->J(Eigen::Index(i), Eigen::Index(j)) = cols[j]->coarse[std::size_t(level_->row(record_.marked[i].vertex))];
-        }
+        for (const auto* c : cols) known->fine.push_back(c->fine.data());
+        known->J = internal::coarse_response(*level, record_.marked, cols);
       }
       informed_->reference = std::make_unique<const Informed_reference<Kernel>>(
           pyramid(), record_, extraction_threads_, known ? &*known : nullptr);

@@ -19,7 +19,6 @@
 #include <cstddef>
 #include <limits>
 #include <mutex>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,26 +73,21 @@ public:
 
   /// Analyses `pyramid.original_positions()` down to `n` vertices.
   /// \pre `pyramid.coarse_vertex_count() <= n <= pyramid.fine_vertex_count()`
-  Watermark_level(const Mesh_pyramid<Kernel>& pyramid, std::size_t n) : Watermark_level(pyramid, n, nullptr) {}
+  Watermark_level(const Mesh_pyramid<Kernel>& pyramid, std::size_t n)
+      : Watermark_level(pyramid, n,
+                        internal::Level_walk<Mesh_pyramid<Kernel>>(pyramid).rings(pyramid.steps_to(n), pyramid.vertices_at(n)))
+  {
+  }
 
   /// \cond SKIP_IN_MANUAL
-  // The same, with the connectivity taken from `walk` (moved down to the level), which the
-  // levels of one search share; nullptr walks from the input.
-  Watermark_level(const Mesh_pyramid<Kernel>& pyramid, std::size_t n, internal::Level_walk<Mesh_pyramid<Kernel>>* walk)
+  // The same, with the level's 1-rings given (internal::Level_walk::rings(), from a walk the
+  // levels of one search share).
+  Watermark_level(const Mesh_pyramid<Kernel>& pyramid, std::size_t n, std::vector<std::vector<Index>> rings)
       : pyramid_(&pyramid), n_(n), coarse_(pyramid.replay(pyramid.original_positions(), n)),
-        present_(pyramid.vertices_at(n))
+        present_(pyramid.vertices_at(n)), ring_(std::move(rings))
   {
-    const std::size_t N = pyramid.fine_vertex_count(), S = pyramid.steps_to(n);
-    // the coarsest level's faces are the pyramid's own; the others come from the walk
-    std::optional<internal::Level_walk<Mesh_pyramid<Kernel>>> own;
-    if (S == pyramid.number_of_steps()) {
-      ring_ = internal::face_rings(N, pyramid.coarse_faces());
-    } else {
-      if (!walk) walk = &own.emplace(pyramid);
-      walk->go_to(S);
-      ring_.assign(N, {});
-      for (Index v : present_) walk->ring(v, ring_[v]);
-    }
+    const std::size_t N = pyramid.fine_vertex_count();
+    CGAL_precondition(ring_.size() == N);
     min_edge_.assign(N, 0.);
     row_.assign(N, -1);
     for (std::size_t i = 0; i < present_.size(); ++i) {

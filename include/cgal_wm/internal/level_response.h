@@ -295,17 +295,27 @@ struct Additive_model {
   Eigen::MatrixXd J, G;
 };
 
+// J(i, j): the replayed level's response at marked vertex i to a unit offset at marked
+// vertex j, read from `cols`, the columns of `marked` in their order (as columns() returns them).
+template <typename Kernel>
+Eigen::MatrixXd coarse_response(const Level_response<Kernel>& response, const std::vector<Marked_vertex>& marked,
+                                const std::vector<const typename Level_response<Kernel>::Column*>& cols)
+{
+  const std::size_t M = marked.size();
+  Eigen::MatrixXd J(static_cast<Eigen::Index>(M), static_cast<Eigen::Index>(M));
+  for (std::size_t j = 0; j < M; ++j)
+    for (std::size_t i = 0; i < M; ++i)
+      J(Eigen::Index(i), Eigen::Index(j)) = cols[j]->coarse[std::size_t(response.level().row(marked[i].vertex))];
+  return J;
+}
+
 template <typename Kernel>
 Additive_model<Kernel> additive_model(const Level_response<Kernel>& response, const std::vector<Marked_vertex>& marked,
                                       unsigned threads = 1)
 {
-  const std::size_t M = marked.size();
   Additive_model<Kernel> m;
   m.columns = response.columns(marked, threads);
-  m.J.resize(Eigen::Index(M), Eigen::Index(M));
-  for (std::size_t j = 0; j < M; ++j)
-    for (std::size_t i = 0; i < M; ++i)
-      m.J(Eigen::Index(i), Eigen::Index(j)) = m.columns[j]->coarse[std::size_t(response.level().row(marked[i].vertex))];
+  m.J = coarse_response(response, marked, m.columns);
   m.G = response.gram(marked, m.columns);
   return m;
 }

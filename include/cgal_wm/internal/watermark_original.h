@@ -72,10 +72,13 @@ public:
       slot = s.get();
     }
     std::call_once(slot->once, [&] {
-      // the walk is shared by the levels, which a search asks for finest first
-      const std::lock_guard<std::mutex> lock(walk_mutex_);
-      if (!walk_) walk_.emplace(pyramid_);
-      slot->level = std::make_unique<const Watermark_level<Kernel>>(pyramid_, n, &*walk_);
+      std::vector<std::vector<Index>> rings;
+      { // the walk is shared by the levels, which a search asks for finest first
+        const std::lock_guard<std::mutex> lock(walk_mutex_);
+        if (!walk_) walk_.emplace(pyramid_);
+        rings = walk_->rings(pyramid_.steps_to(n), pyramid_.vertices_at(n));
+      }
+      slot->level = std::make_unique<const Watermark_level<Kernel>>(pyramid_, n, std::move(rings));
     });
     return *slot->level;
   }

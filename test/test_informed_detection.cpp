@@ -778,11 +778,26 @@ TEST_CASE("the informed readings on several threads are the serial ones bit for 
   const auto d1 = det.detect_copy(sub, "owner");
   det.set_extraction_threads(3);
   CHECK(det.extraction_threads() == 3);
-  const auto d3 = det.detect_copy(sub, "owner");
-  CHECK(d3.p_value == d1.p_value);
-  CHECK(d3.informed_z == d1.informed_z);
-  CHECK(d3.surface_z == d1.surface_z);
-  CHECK(d3.informed_filter == d1.informed_filter);
+  auto same_decision = [](const cgal_wm::Detection_result& a, const cgal_wm::Detection_result& b) {
+    return a.p_value == b.p_value && a.informed_z == b.informed_z && a.surface_z == b.surface_z &&
+           a.informed_filter == b.informed_filter;
+  };
+  CHECK(same_decision(det.detect_copy(sub, "owner"), d1));
+  // A detector of its own on two threads builds its reference while the copy is resampled,
+  // and reads the copy in its three ways at once; so does one testing the copy's points.
+  std::vector<K::Point_3> points(sub.points().begin(), sub.points().end());
+  det.set_extraction_threads(1);
+  const auto p1 = det.detect_point_set(points, "owner");
+  for (unsigned threads : {2u, 3u}) {
+    INFO(threads << " threads");
+    auto fresh = [&] {
+      cgal_wm::Watermark_detector<K> f(m, marked.record);
+      f.set_extraction_threads(threads);
+      return f;
+    };
+    CHECK(same_decision(fresh().detect_copy(sub, "owner"), d1));
+    CHECK(same_decision(fresh().detect_point_set(points, "owner"), p1));
+  }
 }
 
 TEST_CASE("a detector sharing a closed-loop embedder reads its responses, the same numbers", "[informed][embedder]")

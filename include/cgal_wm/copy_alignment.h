@@ -123,6 +123,46 @@ void register_copy(const Mesh_pyramid<Kernel>& pyramid, const TriangleMesh& orig
   a.registered = true;
 }
 
+// align_copy(), calling `between()` once registration is done and before resampling (the
+// detector starts there what does not depend on the suspect, while resampling leaves cores idle).
+template <typename Kernel, typename TriangleMesh, typename Between>
+Copy_alignment<typename Kernel::Point_3> align_copy_staged(const Mesh_pyramid<Kernel>& pyramid, const TriangleMesh& original,
+                                                           const TriangleMesh& suspect, double diagonal,
+                                                           const Copy_detection_options& o, const Between& between)
+{
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  bool same = true;
+  try {
+    check_same_connectivity(pyramid, suspect);
+  } catch (const Mismatch_error&) {
+    same = false;
+  }
+  if (!same && !o.resampling)
+    throw Mismatch_error("cgal_wm: the suspect does not have the original's connectivity and resampling is off");
+  Copy_alignment<typename Kernel::Point_3> a;
+  TriangleMesh work = suspect;
+  auto t0 = Clock::now();
+  internal::register_copy(pyramid, original, work, same, diagonal, o, a);
+  a.registration_seconds = since(t0);
+  between();
+  t0 = Clock::now();
+  if (same) {
+    a.positions = internal::to_points<typename Kernel::Point_3>(get_positions(work));
+  } else {
+    const auto rs = resample_onto_original(original, work, internal::with_all_settings(o.resampling_parameters));
+    a.positions = internal::to_points<typename Kernel::Point_3>(rs.positions);
+    a.missing = rs.missing;
+    a.matched = rs.matched;
+    a.projected = rs.projected;
+    a.missing_count = rs.missing_count;
+    a.suspect_points = internal::to_points<typename Kernel::Point_3>(get_positions(work));
+    a.resampled = true;
+  }
+  a.resampling_seconds = since(t0);
+  return a;
+}
+
 } // namespace internal
 
 /// \ingroup cgal_wm_watermark
@@ -141,53 +181,15 @@ Copy_alignment<typename Kernel::Point_3> align_copy(const Mesh_pyramid<Kernel>& 
                                                     const TriangleMesh& suspect, double diagonal,
                                                     const Copy_detection_options& o = Copy_detection_options())
 {
-  using Clock = std::chrono::steady_clock;
-  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
-  bool same = true;
-  try {
-    check_same_connectivity(pyramid, suspect);
-  } catch (const Mismatch_error&) {
-    same = false;
-  }
-  if (!same && !o.resampling)
-    throw Mismatch_error("cgal_wm: the suspect does not have the original's connectivity and resampling is off");
-  Copy_alignment<typename Kernel::Point_3> a;
-  TriangleMesh work = suspect;
-  auto t0 = Clock::now();
-  internal::register_copy(pyramid, original, work, same, diagonal, o, a);
-  a.registration_seconds = since(t0);
-  t0 = Clock::now();
-  if (same) {
-    a.positions = internal::to_points<typename Kernel::Point_3>(get_positions(work));
-  } else {
-    const auto rs = resample_onto_original(original, work, internal::with_all_settings(o.resampling_parameters));
-    a.positions = internal::to_points<typename Kernel::Point_3>(rs.positions);
-    a.missing = rs.missing;
-    a.matched = rs.matched;
-    a.projected = rs.projected;
-    a.missing_count = rs.missing_count;
-    a.suspect_points = internal::to_points<typename Kernel::Point_3>(get_positions(work));
-    a.resampled = true;
-  }
-  a.resampling_seconds = since(t0);
-  return a;
+  return internal::align_copy_staged(pyramid, original, suspect, diagonal, o, [] {});
 }
 
-/// \ingroup cgal_wm_watermark
-/// Brings a suspect that is only a point set into the frame and connectivity of `original`:
-/// register_suspect_points() (unless `o.registration` is false: the points are then taken to
-/// be in the original's frame), then match_points_onto_original(); the original vertices no
-/// point stands for are missing. `suspect_points` holds the registered points.
-/// \param pyramid the pyramid of `original` (it gives the kernel of the result)
-/// \param original the original mesh
-/// \param points the suspect's points (CGAL points of any kernel)
-/// \param o what may run, and the parameters of the stages
-/// \throws Mismatch_error if `o.resampling` is false (a point set has no connectivity to keep);
-///   Invalid_mesh_error for an empty point set or non-finite coordinates.
-template <typename Kernel, typename TriangleMesh, typename PointRange>
-Copy_alignment<typename Kernel::Point_3> align_points(const Mesh_pyramid<Kernel>& /* pyramid */,
-                                                      const TriangleMesh& original, const PointRange& points,
-                                                      const Copy_detection_options& o = Copy_detection_options())
+namespace internal {
+
+// align_points(), calling `between()` once registration is done and before the matching.
+template <typename Kernel, typename TriangleMesh, typename PointRange, typename Between>
+Copy_alignment<typename Kernel::Point_3> align_points_staged(const TriangleMesh& original, const PointRange& points,
+                                                             const Copy_detection_options& o, const Between& between)
 {
   using Point_3 = typename Kernel::Point_3;
   using Clock = std::chrono::steady_clock;
@@ -206,6 +208,7 @@ Copy_alignment<typename Kernel::Point_3> align_points(const Mesh_pyramid<Kernel>
     for (auto& p : a.suspect_points) p = internal::to_point<Point_3>(a.transform(internal::to_eigen(p)));
   }
   a.registration_seconds = since(t0);
+  between();
   t0 = Clock::now();
   const auto rs = match_points_onto_original(original, a.suspect_points, internal::with_all_settings(o.resampling_parameters));
   a.positions = internal::to_points<Point_3>(rs.positions);
@@ -215,6 +218,27 @@ Copy_alignment<typename Kernel::Point_3> align_points(const Mesh_pyramid<Kernel>
   a.resampled = true;
   a.resampling_seconds = since(t0);
   return a;
+}
+
+} // namespace internal
+
+/// \ingroup cgal_wm_watermark
+/// Brings a suspect that is only a point set into the frame and connectivity of `original`:
+/// register_suspect_points() (unless `o.registration` is false: the points are then taken to
+/// be in the original's frame), then match_points_onto_original(); the original vertices no
+/// point stands for are missing. `suspect_points` holds the registered points.
+/// \param pyramid the pyramid of `original` (it gives the kernel of the result)
+/// \param original the original mesh
+/// \param points the suspect's points (CGAL points of any kernel)
+/// \param o what may run, and the parameters of the stages
+/// \throws Mismatch_error if `o.resampling` is false (a point set has no connectivity to keep);
+///   Invalid_mesh_error for an empty point set or non-finite coordinates.
+template <typename Kernel, typename TriangleMesh, typename PointRange>
+Copy_alignment<typename Kernel::Point_3> align_points(const Mesh_pyramid<Kernel>& /* pyramid */,
+                                                      const TriangleMesh& original, const PointRange& points,
+                                                      const Copy_detection_options& o = Copy_detection_options())
+{
+  return internal::align_points_staged<Kernel>(original, points, o, [] {});
 }
 
 } // namespace cgal_wm

@@ -29,6 +29,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace cgal_wm {
@@ -199,8 +200,11 @@ public:
                                double max_false_positive_rate = defaults::max_false_positive_rate,
                                const Copy_detection_options& o = Copy_detection_options()) const
   {
+    Reference_ahead ahead(*this);
     const auto original = internal::original_mesh<TriangleMesh>(pyramid());
-    return detect_aligned(align_copy(pyramid(), original, suspect, record_.diagonal, o), key, max_false_positive_rate);
+    return detect_aligned(
+        internal::align_copy_staged(pyramid(), original, suspect, record_.diagonal, o, [&] { ahead.start(); }), key,
+        max_false_positive_rate);
   }
 
   /// The same, registering and resampling onto `original` as given.
@@ -212,7 +216,10 @@ public:
   {
     if (!internal::is_original_of<Kernel>(original, record_, CGAL::parameters::default_values()))
       throw Record_error("cgal_wm: detect_copy() was given another original than the record's");
-    return detect_aligned(align_copy(pyramid(), original, suspect, record_.diagonal, o), key, max_false_positive_rate);
+    Reference_ahead ahead(*this);
+    return detect_aligned(
+        internal::align_copy_staged(pyramid(), original, suspect, record_.diagonal, o, [&] { ahead.start(); }), key,
+        max_false_positive_rate);
   }
 
   /// Tests a suspect that is only a point set: a point cloud, or a file whose faces could not
@@ -231,8 +238,10 @@ public:
                                     double max_false_positive_rate = defaults::max_false_positive_rate,
                                     const Copy_detection_options& o = Copy_detection_options()) const
   {
+    Reference_ahead ahead(*this);
     const auto original = internal::original_mesh<CGAL::Surface_mesh<Point_3>>(pyramid());
-    return detect_aligned(align_points(pyramid(), original, points, o), key, max_false_positive_rate);
+    return detect_aligned(internal::align_points_staged<Kernel>(original, points, o, [&] { ahead.start(); }), key,
+                          max_false_positive_rate);
   }
 
 private:
@@ -243,7 +252,8 @@ private:
     std::unique_ptr<const Informed_reference<Kernel>> reference;
   };
 
-  const Informed_reference<Kernel>& informed_reference() const
+  // Built on `threads` threads (the result does not depend on them).
+  const Informed_reference<Kernel>& informed_reference(unsigned threads) const
   {
     std::call_once(informed_->once, [&] {
       // a closed-loop embedder that made the record holds its marked vertices' responses
@@ -257,10 +267,45 @@ private:
         known->J = internal::coarse_response(*level, record_.marked, cols);
       }
       informed_->reference = std::make_unique<const Informed_reference<Kernel>>(
-          pyramid(), record_, extraction_threads_, known ? &*known : nullptr);
+          pyramid(), record_, threads, known ? &*known : nullptr);
     });
     return *informed_->reference;
   }
+
+  // With two extraction threads or more and a statistic that uses the informed detector,
+  // start() builds the informed reference, which does not depend on the suspect, on a thread
+  // of its own (the detector calls it once the copy is registered, while the resampling leaves
+  // cores idle); the destructor joins it. An error there is left to the later call of
+  // informed_reference(), which meets it again (std::call_once runs the construction anew
+  // after an exception).
+  class Reference_ahead {
+  public:
+    explicit Reference_ahead(const Watermark_detector& detector) : detector_(detector) {}
+    Reference_ahead(const Reference_ahead&) = delete;
+    Reference_ahead& operator=(const Reference_ahead&) = delete;
+    ~Reference_ahead()
+    {
+      if (thread_.joinable()) thread_.join();
+    }
+    void start()
+    {
+      if (detector_.statistic_ == Detection_statistic::sign || detector_.extraction_threads_ < 2 || thread_.joinable())
+        return;
+      try {
+        thread_ = std::thread([this] {
+          try {
+            detector_.informed_reference(1);
+          } catch (...) {
+          }
+        });
+      } catch (...) { // no thread to be had: the reference is built when first used
+      }
+    }
+
+  private:
+    const Watermark_detector& detector_;
+    std::thread thread_;
+  };
 
   // Runs the informed detector on `suspect` (and, for a resampled suspect, the vertex and
   // surface readings of its own points `surface`) and decides on the statistic in force.
@@ -271,19 +316,33 @@ private:
     o.max_false_positive_rate = pfa;
     o.threads = extraction_threads_;
     o.adapt_to_noise = noise_adaptive_weights_;
-    const Informed_reference<Kernel>& ref = informed_reference();
-    Informed_observation obs = observe_informed(ref, suspect, missing, o);
-    if (surface) { // the vertex reading replaces the resampled one when it explains the copy better
-      Informed_observation matched = observe_matched(ref, *surface, o);
-      if (10 * matched.present >= 9 * ref.vertex_count() && matched.residual_rms < obs.residual_rms)
-        obs = std::move(matched);
+    const Informed_reference<Kernel>& ref = informed_reference(extraction_threads_);
+    // The readings are independent and none depends on its thread count: with two threads or
+    // more, the resampled positions are read on one part of them while the vertex and surface
+    // readings run on the rest.
+    Informed_observation obs, matched, on_surface;
+    Informed_detection_options first = o, second = o;
+    const bool split = surface && o.threads > 1;
+    if (split) {
+      first.threads = o.threads - o.threads / 2;
+      second.threads = o.threads / 2;
     }
+    internal::parallel_for(split ? 2 : 1, split ? 2 : 1, [&](std::size_t part) {
+      if (part == 0) obs = observe_informed(ref, suspect, missing, first);
+      if (surface && (part == 1 || !split)) {
+        matched = observe_matched(ref, *surface, second);
+        on_surface = observe_on_surface(ref, *surface, second);
+      }
+    });
+    // the vertex reading replaces the resampled one when it explains the copy better
+    if (surface && 10 * matched.present >= 9 * ref.vertex_count() && matched.residual_rms < obs.residual_rms)
+      obs = std::move(matched);
     auto inf = decide_informed(record_, obs, key, pfa);
     d.informed_p_value = inf.p_value;
     d.informed_z = inf.z;
     d.informed_filter = inf.filter.description();
     if (surface) {
-      const auto on = decide_informed(record_, observe_on_surface(informed_reference(), *surface, o), key, pfa);
+      const auto on = decide_informed(record_, on_surface, key, pfa);
       d.surface_p_value = on.p_value;
       d.surface_z = on.z;
       d.informed_p_value = std::min(1., 2. * std::min(inf.p_value, on.p_value));

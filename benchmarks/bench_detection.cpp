@@ -1,6 +1,6 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
 //
-// bench_detection MESH [--loop K] [--repeat R] [--keep F] [--jobs N]
+// bench_detection MESH [--loop K] [--repeat R] [--keep F] [--jobs N] [--system-heap]
 //
 // Detection of an attacked copy, stage by stage. MESH (optionally Loop-subdivided K times
 // first; fandisk.off with --loop 2 has 103k vertices) is marked with the default embedding;
@@ -17,11 +17,14 @@
 // after the serial detection (with the detector read from the file, whose caches are as cold
 // as the built one's), and the JSON adds those medians (`median_seconds_threaded`), the
 // serial-over-threaded ratios of the stages and whether the threaded result equals the
-// serial one bit for bit.
+// serial one bit for bit. The program keeps freed memory in the heap, as the `cgal_wm`
+// command does (cgal_wm::reuse_freed_memory(), heap.h), unless given --system-heap; the JSON
+// says which (`heap_reuse`) and gives the peak memory of the whole run.
 
 #include "bench_util.h"
 
 #include <cgal_wm/attacks.h>
+#include <cgal_wm/heap.h>
 #include <cgal_wm/io.h>
 #include <cgal_wm/watermark.h>
 
@@ -43,20 +46,25 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Mesh = CGAL::Surface_mesh<K::Point_3>;
 
 namespace {
-const char* const usage_line = "usage: bench_detection MESH [--loop K] [--repeat R] [--keep F] [--jobs N]\n";
+const char* const usage_line =
+    "usage: bench_detection MESH [--loop K] [--repeat R] [--keep F] [--jobs N] [--system-heap]\n";
 }
 
 int main(int argc, char** argv)
 {
   std::size_t loop = 0, repeat = 3, jobs = 1;
   double keep = 0.5;
+  bool system_heap = false;
   bench::Command_line cl("bench_detection", usage_line);
   cl.integer("--loop", loop, 0, 6, "  --loop K    Loop-subdivide the mesh K times first (default 0, at most 6)\n")
       .integer("--repeat", repeat, 1, 999999999, "  --repeat R  detections timed, medians reported (default 3)\n")
       .real("--keep", keep, 0., 1., "a fraction in (0, 1]",
             "  --keep F    fraction of the vertices the simplification keeps (default 0.5)\n")
-      .integer("--jobs", jobs, 1, 1024, "  --jobs N    also detect with N threads (default 1: serial only)\n");
+      .integer("--jobs", jobs, 1, 1024, "  --jobs N    also detect with N threads (default 1: serial only)\n")
+      .flag("--system-heap", system_heap,
+            "  --system-heap  leave the C library's allocator as it is (by default freed memory is kept in the heap)\n");
   return cl.run(argc, argv, [&](const std::vector<std::string>& positional) {
+    const bool heap_reuse = !system_heap && cgal_wm::reuse_freed_memory();
     Mesh original;
     cgal_wm::read_triangle_mesh(positional[0], original);
     if (loop) CGAL::Subdivision_method_3::Loop_subdivision(original, CGAL::parameters::number_of_iterations(int(loop)));
@@ -156,6 +164,8 @@ int main(int argc, char** argv)
       out["threaded_detection_over_build"] = bench::median(total_threaded) / bench::median(build);
       out["threaded_same_result"] = threaded_same;
     }
+    out["heap_reuse"] = heap_reuse;
+    out["peak_memory_mb"] = bench::peak_memory_mb();
     out["saved_pyramid_over_build"] = bench::median(load) / bench::median(build);
     out["saved_pyramid_same_rows"] = same;
     out["correlation"] = last.correlation;

@@ -23,8 +23,6 @@
 
 #include "bench_util.h"
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -39,14 +37,8 @@ namespace SMS = CGAL::Surface_mesh_simplification;
 namespace {
 
 using bench::median;
+using bench::peak_memory_mb;
 using bench::seconds_since;
-
-double peak_memory_mb()
-{
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_maxrss) / 1024.; // ru_maxrss is in KiB on Linux
-}
 
 // Counts removed vertices so that the baseline stops at the same vertex count as the pyramid.
 struct Counting_visitor : SMS::Edge_collapse_visitor_base<Mesh> {

@@ -5,6 +5,8 @@
 
 #include <cgal_wm/exceptions.h>
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +22,14 @@ namespace bench {
 inline double seconds_since(std::chrono::steady_clock::time_point t0)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The process's peak resident memory so far, in MiB.
+inline double peak_memory_mb()
+{
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.; // ru_maxrss is in KiB on Linux
 }
 
 // Median of the runs: this machine is shared and noisy, single timings are not reported.

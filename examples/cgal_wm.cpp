@@ -8,6 +8,7 @@
 #include "pyramid_option.h"
 
 #include <cgal_wm/attacks.h>
+#include <cgal_wm/heap.h>
 #include <cgal_wm/internal/parse_number.h>
 #include <cgal_wm/io.h>
 #include <cgal_wm/metrics.h>
@@ -665,6 +666,9 @@ int CGAL_WM_MAIN(int argc, char** argv)
 {
   // SIGINT, SIGTERM, SIGHUP and SIGQUIT remove the temporary files of an output being written
   cgal_wm::remove_temporary_files_on_signals();
+  // detection and fingerprinting free and allocate again buffers of tens of megabytes: keep
+  // freed memory in the heap rather than paying fresh pages for each (heap.h)
+  cgal_wm::reuse_freed_memory();
   const std::string top = "usage: cgal_wm VERB ...\n"
                           "  embed   ORIGINAL OUTPUT --key-file FILE [...]   mark a copy\n"
                           "  detect  ORIGINAL SUSPECT... --key-file FILE --record FILE [...]   test copies (exit 0 = all detected)\n"

@@ -7,6 +7,8 @@
 #include <cgal_wm/io.h>
 #include <cgal_wm/random.h>
 
+#include <CGAL/boost/graph/helpers.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -485,4 +487,22 @@ TEST_CASE("input checks accept the test meshes and refuse degenerate geometry", 
   const auto h = *m.halfedges().begin();
   m.point(m.target(h)) = m.point(m.source(h));
   refused(m, "zero-length edge");
+  // A vertex where a closed umbrella meets two faces hanging from it: its circulation sees
+  // the closed umbrella alone, with no border gap. An octahedron whose apex carries two more
+  // triangles, those added first (as a file may list them; the pyramid's collapses looped
+  // for ever on such a mesh).
+  Mesh pinched;
+  std::vector<Mesh::Vertex_index> o;
+  for (const Point& p : {Point(0, 0, 1), Point(1, 0, 0), Point(0, 1, 0), Point(-1, 0, 0), Point(0, -1, 0),
+                         Point(0, 0, -1), Point(0.5, 0.5, 2), Point(-0.5, 0.5, 2), Point(0.5, -0.5, 2),
+                         Point(-0.5, -0.5, 2)})
+    o.push_back(pinched.add_vertex(p));
+  REQUIRE(pinched.add_face(o[0], o[6], o[7]) != Mesh::null_face());
+  REQUIRE(pinched.add_face(o[0], o[8], o[9]) != Mesh::null_face());
+  for (int i = 0; i < 4; ++i) {
+    REQUIRE(pinched.add_face(o[0], o[1 + i], o[1 + (i + 1) % 4]) != Mesh::null_face());
+    REQUIRE(pinched.add_face(o[5], o[1 + (i + 1) % 4], o[1 + i]) != Mesh::null_face());
+  }
+  REQUIRE_FALSE(CGAL::is_valid_polygon_mesh(pinched));
+  refused(pinched, "1 non-manifold vertices");
 }

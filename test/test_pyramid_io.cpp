@@ -8,6 +8,10 @@
 #include <cgal_wm/level_selection.h>
 #include <cgal_wm/pyramid_io.h>
 
+#include <CGAL/Subdivision_method_3/subdivision_methods_3.h>
+#include <CGAL/boost/graph/Euler_operations.h>
+#include <CGAL/boost/graph/generators.h>
+
 #include <cstring>
 #include <random>
 #include <sstream>
@@ -252,4 +256,27 @@ TEST_CASE("write_pyramid_file writes atomically and read_pyramid_file reads it b
   CHECK(bytes_of(cgal_wm::read_pyramid_file<K>(dir / "head.pyramid")) == bytes_of(p));
   CHECK(dir.entries() == 1); // no temporary file left
   CHECK_THROWS_AS(cgal_wm::write_pyramid_file(dir / "missing/head.pyramid", p), cgal_wm::Io_error);
+}
+
+TEST_CASE("a pyramid file whose fine faces pinch a closed umbrella is refused, not replayed for ever",
+          "[pyramid][pyramid_io][errors]")
+{
+  // Found by fuzz_pyramid: three byte edits of the fuzzer's reference pyramid (an icosahedron
+  // subdivided once, one face removed) move faces so that one vertex carries a closed umbrella
+  // and two faces hanging from it. Its circulation sees the closed umbrella alone; the file
+  // was read, and replaying the collapses on its faces never ended.
+  Mesh m;
+  CGAL::make_icosahedron(m, Point(0, 0, 0), 1.);
+  CGAL::Subdivision_method_3::Loop_subdivision(m, CGAL::parameters::number_of_iterations(1));
+  CGAL::Euler::remove_face(halfedge(*faces(m).begin(), m), m);
+  m.collect_garbage();
+  const std::string reference = bytes_of(cgal_wm::build_pyramid(m, 12));
+  std::string body = reference.substr(24, reference.size() - 24 - 32);
+  const unsigned char edits[] = {0xff, 0x02, 0xff, 0x04, 0x02, 0xfe, 0x06, 0x00, 0x00, 0x03, 0x02, 0x06, 0x00, 0x00, 0x03};
+  for (std::size_t i = 0; i + 5 <= sizeof(edits); i += 5) {
+    std::uint32_t at;
+    std::memcpy(&at, edits + i, 4);
+    body[at % body.size()] = char(edits[i + 4]);
+  }
+  require_refused(resigned(reference.substr(0, 24) + body + std::string(32, '\0')), "non-manifold");
 }

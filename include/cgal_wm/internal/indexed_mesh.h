@@ -152,17 +152,27 @@ void check_input_mesh(const FaceGraph& tm, const VertexPointMap& vpm)
   if (!CGAL::is_triangle_mesh(tm))
     throw Invalid_mesh_error("cgal_wm: the mesh has non-triangular faces; triangulate it first "
                              "(e.g. CGAL::Polygon_mesh_processing::triangulate_faces)");
+  // the halfedges that point to each vertex, to compare with those its circulation meets
+  auto incoming = get(CGAL::dynamic_vertex_property_t<std::size_t>(), tm);
+  for (auto v : vertices(tm)) put(incoming, v, std::size_t(0));
+  for (auto h : halfedges(tm)) put(incoming, target(h, tm), get(incoming, target(h, tm)) + 1);
   std::size_t isolated = 0, non_manifold = 0;
   for (auto v : vertices(tm)) {
     if (halfedge(v, tm) == boost::graph_traits<FaceGraph>::null_halfedge()) {
       ++isolated;
       continue;
     }
-    // In a halfedge structure a non-manifold vertex shows as an umbrella with several border
-    // gaps (a pinch): count the border halfedges around it.
+    // In a halfedge structure a vertex where the faces meet in several umbrellas shows as one
+    // umbrella with several border gaps (a pinch) or, when the umbrella its halfedge starts
+    // is closed, as fewer halfedges around it than point to it. Collapsing edges there, as
+    // the pyramid does, corrupts the structure (a circulation that never ends).
     int gaps = 0;
-    for (auto h : CGAL::halfedges_around_target(v, tm)) gaps += CGAL::is_border(h, tm) ? 1 : 0;
-    if (gaps > 1) ++non_manifold;
+    std::size_t met = 0;
+    for (auto h : CGAL::halfedges_around_target(v, tm)) {
+      gaps += CGAL::is_border(h, tm) ? 1 : 0;
+      ++met;
+    }
+    if (gaps > 1 || met != get(incoming, v)) ++non_manifold;
   }
   if (isolated)
     throw Invalid_mesh_error("cgal_wm: the mesh has " + std::to_string(isolated) +

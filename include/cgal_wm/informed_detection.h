@@ -370,6 +370,27 @@ inline Eigen::VectorXd noise_adaptive_values(const Eigen::MatrixXd& V, const Eig
   return y;
 }
 
+// A bit of the record: its marked vertex (index into `marked`) and its coordinate.
+using Bit_slot = std::pair<std::size_t, unsigned>;
+
+// noise_adaptive_values() of the bits `slots`, in their order: e_k = estimate(j, c), a_k the
+// min_edge of marked vertex j, V(k, l) = covariance(slot k, slot l).
+template <typename Estimate, typename Covariance>
+Eigen::VectorXd bit_values(const Watermark_record& rec, const std::vector<Bit_slot>& slots, const Estimate& estimate,
+                           const Covariance& covariance, double noise)
+{
+  const auto n = Eigen::Index(slots.size());
+  Eigen::MatrixXd V(n, n);
+  Eigen::VectorXd e(n), a(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const auto [j, c] = slots[std::size_t(k)];
+    e[k] = estimate(j, c);
+    a[k] = rec.marked[j].min_edge;
+    for (Eigen::Index l = 0; l < n; ++l) V(k, l) = covariance(slots[std::size_t(k)], slots[std::size_t(l)]);
+  }
+  return noise_adaptive_values(V, e, a, noise);
+}
+
 } // namespace internal
 
 /// \ingroup cgal_wm_informed
@@ -450,20 +471,15 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
     const double dof = 3. * double(out.present) - 3. * double(M);
     const double noise = dof > 0. ? rss / dof : 0.;
     std::vector<std::vector<double>> y(M, std::vector<double>(3, 0.));
-    for (unsigned c = 0; c < 3; ++c) {
-      std::vector<Eigen::Index> bits;
+    for (unsigned c = 0; c < 3; ++c) { // the coordinates are fitted apart
+      std::vector<Bit_slot> slots;
       for (std::size_t j = 0; j < M; ++j)
-        if (rec.marked[j].bits > c) bits.push_back(Eigen::Index(j));
-      const auto n = Eigen::Index(bits.size());
-      Eigen::MatrixXd V(n, n);
-      Eigen::VectorXd ec(n), a(n);
-      for (Eigen::Index k = 0; k < n; ++k) {
-        ec[k] = e(bits[std::size_t(k)], Eigen::Index(c));
-        a[k] = rec.marked[std::size_t(bits[std::size_t(k)])].min_edge;
-        for (Eigen::Index l = 0; l < n; ++l) V(k, l) = var(bits[std::size_t(k)], bits[std::size_t(l)]);
-      }
-      const Eigen::VectorXd v = noise_adaptive_values(V, ec, a, noise);
-      for (Eigen::Index k = 0; k < n; ++k) y[std::size_t(bits[std::size_t(k)])][c] = v[k];
+        if (rec.marked[j].bits > c) slots.emplace_back(j, c);
+      const Eigen::VectorXd v = bit_values(
+          rec, slots, [&](std::size_t j, unsigned k) { return e(Eigen::Index(j), Eigen::Index(k)); },
+          [&](const Bit_slot& p, const Bit_slot& q) { return var(Eigen::Index(p.first), Eigen::Index(q.first)); },
+          noise);
+      for (std::size_t k = 0; k < slots.size(); ++k) y[slots[k].first][c] = v[Eigen::Index(k)];
     }
     out.y.reserve(rec.bits);
     for (std::size_t j = 0; j < M; ++j)
@@ -692,25 +708,20 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
   if (o.adapt_to_noise) {
     // the bits' estimates e_jc and their covariance, noise J K_cc' J^T between coordinates c
     // and c'; the noise from what the fit of the 3M offsets leaves
-    std::vector<std::pair<std::size_t, unsigned>> slots;
+    std::vector<internal::Bit_slot> slots;
     for (std::size_t j = 0; j < M; ++j)
       for (unsigned c = 0; c < rec.marked[j].bits; ++c) slots.emplace_back(j, c);
-    const auto n = Eigen::Index(slots.size());
     std::array<std::array<Eigen::MatrixXd, 3>, 3> cov;
     for (int c = 0; c < 3; ++c)
       for (int c2 = 0; c2 < 3; ++c2) cov[std::size_t(c)][std::size_t(c2)] = J * inverse_block(c, c2) * J.transpose();
-    Eigen::MatrixXd V(n, n);
-    Eigen::VectorXd es(n), a(n);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const auto [j, c] = slots[std::size_t(k)];
-      es[k] = e(Eigen::Index(j), Eigen::Index(c));
-      a[k] = rec.marked[j].min_edge;
-      for (Eigen::Index l = 0; l < n; ++l)
-        V(k, l) = cov[c][slots[std::size_t(l)].second](Eigen::Index(j), Eigen::Index(slots[std::size_t(l)].first));
-    }
     const double dof = double(kept) - double(U);
-    const Eigen::VectorXd v = internal::noise_adaptive_values(V, es, a, dof > 0. ? rss / dof : 0.);
-    for (Eigen::Index k = 0; k < n; ++k) out.y[std::size_t(k)] = v[k];
+    const Eigen::VectorXd v = internal::bit_values(
+        rec, slots, [&](std::size_t j, unsigned c) { return e(Eigen::Index(j), Eigen::Index(c)); },
+        [&](const internal::Bit_slot& p, const internal::Bit_slot& q) {
+          return cov[p.second][q.second](Eigen::Index(p.first), Eigen::Index(q.first));
+        },
+        dof > 0. ? rss / dof : 0.);
+    for (std::size_t k = 0; k < slots.size(); ++k) out.y[k] = v[Eigen::Index(k)];
     return out;
   }
   // white-noise weights: var(e_jc) = J_j K_cc J_j^T

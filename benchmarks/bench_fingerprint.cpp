@@ -1,6 +1,6 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
 //
-// bench_fingerprint MESH [--loop K] [--copies C] [--check D] [--open-loop] [--jobs N]
+// bench_fingerprint MESH [--loop K] [--copies C] [--check D] [--open-loop] [--jobs N] [--system-heap]
 //
 // The throughput of fingerprinting: MESH (optionally Loop-subdivided K times first) gets one
 // Watermark_embedder, which then marks C copies (default 10) with the keys buyer-1 ... buyer-C
@@ -16,8 +16,12 @@
 // With --jobs N > 1, a second embedder on the same pyramid prepares its levels on N threads
 // (Watermark_embedder::set_preparation_threads) and marks the same keys:
 // "threaded_first_embed_seconds", "threaded_embed_total_seconds" beside "embed_total_seconds",
-// and whether its copies are the same bytes ("threaded_copies_identical").
+// and whether its copies are the same bytes ("threaded_copies_identical"). The program keeps
+// freed memory in the heap, as `cgal_wm fingerprint` does (cgal_wm::reuse_freed_memory(),
+// heap.h), unless given --system-heap; the JSON says which ("heap_reuse") and gives the peak
+// memory of the whole run ("peak_memory_mb").
 
+#include <cgal_wm/heap.h>
 #include <cgal_wm/io.h>
 #include <cgal_wm/watermark.h>
 
@@ -48,21 +52,24 @@ using bench::median;
 using bench::seconds_since;
 
 const char* const usage_line =
-    "usage: bench_fingerprint MESH [--loop K] [--copies C] [--check D] [--open-loop] [--jobs N]\n";
+    "usage: bench_fingerprint MESH [--loop K] [--copies C] [--check D] [--open-loop] [--jobs N] [--system-heap]\n";
 
 } // namespace
 
 int main(int argc, char** argv)
 {
   std::size_t loop = 0, copies = 10, check = 0, jobs = 1;
-  bool open_loop = false;
+  bool open_loop = false, system_heap = false;
   bench::Command_line cl("bench_fingerprint", usage_line);
   cl.integer("--loop", loop, 0, 6, "  --loop K     Loop-subdivide the mesh K times first (default 0)\n")
       .integer("--copies", copies, 2, 999999999, "  --copies C   buyers' copies to mark, at least 2 (default 10)\n")
       .integer("--check", check, 1, 999999999, "  --check D    detect only the first D copies (default all)\n")
       .flag("--open-loop", open_loop, "  --open-loop  the paper's open-loop embedding (default: closed loop)\n")
-      .integer("--jobs", jobs, 1, 1024, "  --jobs N     also prepare the levels on N threads, in a second embedder (default 1: not)\n");
+      .integer("--jobs", jobs, 1, 1024, "  --jobs N     also prepare the levels on N threads, in a second embedder (default 1: not)\n")
+      .flag("--system-heap", system_heap,
+            "  --system-heap  leave the C library's allocator as it is (by default freed memory is kept in the heap)\n");
   return cl.run(argc, argv, [&](const std::vector<std::string>& positional) {
+    const bool heap_reuse = !system_heap && cgal_wm::reuse_freed_memory();
     Mesh mesh;
     cgal_wm::read_triangle_mesh(positional[0], mesh);
     if (loop) CGAL::Subdivision_method_3::Loop_subdivision(mesh, CGAL::parameters::number_of_iterations(int(loop)));
@@ -149,6 +156,7 @@ int main(int argc, char** argv)
     out["loop"] = loop;
     out["vertices"] = mesh.number_of_vertices();
     out["closed_loop"] = !open_loop;
+    out["heap_reuse"] = heap_reuse;
     out["copies"] = copies;
     out["checked_copies"] = checked;
     // Each key picks its own vertices (and possibly level): report the range of bits.
@@ -198,6 +206,7 @@ int main(int argc, char** argv)
     out["cross_detected"] = cross_detected;
     out["cross_max_correlation"] = cross_max;
     out["cross_min_p_value"] = cross_min_p;
+    out["peak_memory_mb"] = bench::peak_memory_mb();
     std::cout << out.dump() << std::endl;
   });
 }

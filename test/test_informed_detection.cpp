@@ -788,6 +788,9 @@ TEST_CASE("the informed readings on several threads are the serial ones bit for 
   std::vector<K::Point_3> points(sub.points().begin(), sub.points().end());
   det.set_extraction_threads(1);
   const auto p1 = det.detect_point_set(points, "owner");
+  const Mesh same_connectivity = with_positions(m, smoothed);
+  const auto s1 = det.detect_copy(same_connectivity, "owner");
+  CHECK_FALSE(s1.resampled);
   for (unsigned threads : {2u, 3u}) {
     INFO(threads << " threads");
     auto fresh = [&] {
@@ -797,6 +800,9 @@ TEST_CASE("the informed readings on several threads are the serial ones bit for 
     };
     CHECK(same_decision(fresh().detect_copy(sub, "owner"), d1));
     CHECK(same_decision(fresh().detect_point_set(points, "owner"), p1));
+    // a copy of the original's connectivity is only registered: the reference is built when
+    // the readings need it, on all the threads
+    CHECK(same_decision(fresh().detect_copy(same_connectivity, "owner"), s1));
   }
 }
 

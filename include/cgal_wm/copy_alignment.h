@@ -123,8 +123,9 @@ void register_copy(const Mesh_pyramid<Kernel>& pyramid, const TriangleMesh& orig
   a.registered = true;
 }
 
-// align_copy(), calling `between()` once registration is done and before resampling (the
-// detector starts there what does not depend on the suspect, while resampling leaves cores idle).
+// align_copy(), calling `between()` once registration is done when a resampling follows (the
+// detector starts there what does not depend on the suspect, while resampling leaves cores
+// idle); a copy of the original's connectivity is not resampled and `between()` is not called.
 template <typename Kernel, typename TriangleMesh, typename Between>
 Copy_alignment<typename Kernel::Point_3> align_copy_staged(const Mesh_pyramid<Kernel>& pyramid, const TriangleMesh& original,
                                                            const TriangleMesh& suspect, double diagonal,
@@ -145,7 +146,7 @@ Copy_alignment<typename Kernel::Point_3> align_copy_staged(const Mesh_pyramid<Ke
   auto t0 = Clock::now();
   internal::register_copy(pyramid, original, work, same, diagonal, o, a);
   a.registration_seconds = since(t0);
-  between();
+  if (!same) between();
   t0 = Clock::now();
   if (same) {
     a.positions = internal::to_points<typename Kernel::Point_3>(get_positions(work));

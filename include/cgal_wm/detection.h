@@ -24,6 +24,7 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <mutex>
 #include <memory>
@@ -200,11 +201,12 @@ public:
                                double max_false_positive_rate = defaults::max_false_positive_rate,
                                const Copy_detection_options& o = Copy_detection_options()) const
   {
-    Reference_ahead ahead(*this);
     const auto original = internal::original_mesh<TriangleMesh>(pyramid());
-    return detect_aligned(
-        internal::align_copy_staged(pyramid(), original, suspect, record_.diagonal, o, [&] { ahead.start(); }), key,
-        max_false_positive_rate);
+    return detect_staged(
+        [&](const auto& started) {
+          return internal::align_copy_staged(pyramid(), original, suspect, record_.diagonal, o, started);
+        },
+        key, max_false_positive_rate);
   }
 
   /// The same, registering and resampling onto `original` as given.
@@ -216,10 +218,11 @@ public:
   {
     if (!internal::is_original_of<Kernel>(original, record_, CGAL::parameters::default_values()))
       throw Record_error("cgal_wm: detect_copy() was given another original than the record's");
-    Reference_ahead ahead(*this);
-    return detect_aligned(
-        internal::align_copy_staged(pyramid(), original, suspect, record_.diagonal, o, [&] { ahead.start(); }), key,
-        max_false_positive_rate);
+    return detect_staged(
+        [&](const auto& started) {
+          return internal::align_copy_staged(pyramid(), original, suspect, record_.diagonal, o, started);
+        },
+        key, max_false_positive_rate);
   }
 
   /// Tests a suspect that is only a point set: a point cloud, or a file whose faces could not
@@ -238,10 +241,10 @@ public:
                                     double max_false_positive_rate = defaults::max_false_positive_rate,
                                     const Copy_detection_options& o = Copy_detection_options()) const
   {
-    Reference_ahead ahead(*this);
     const auto original = internal::original_mesh<CGAL::Surface_mesh<Point_3>>(pyramid());
-    return detect_aligned(internal::align_points_staged<Kernel>(original, points, o, [&] { ahead.start(); }), key,
-                          max_false_positive_rate);
+    return detect_staged(
+        [&](const auto& started) { return internal::align_points_staged<Kernel>(original, points, o, started); }, key,
+        max_false_positive_rate);
   }
 
 private:
@@ -250,6 +253,7 @@ private:
   struct Informed_cache {
     std::once_flag once;
     std::unique_ptr<const Informed_reference<Kernel>> reference;
+    std::atomic<bool> built{false}; // set once `reference` is there
   };
 
   // Built on `threads` threads (the result does not depend on them).
@@ -268,16 +272,17 @@ private:
       }
       informed_->reference = std::make_unique<const Informed_reference<Kernel>>(
           pyramid(), record_, threads, known ? &*known : nullptr);
+      informed_->built.store(true, std::memory_order_release);
     });
     return *informed_->reference;
   }
 
-  // With two extraction threads or more and a statistic that uses the informed detector,
-  // start() builds the informed reference, which does not depend on the suspect, on a thread
-  // of its own (the detector calls it once the copy is registered, while the resampling leaves
-  // cores idle); the destructor joins it. An error there is left to the later call of
-  // informed_reference(), which meets it again (std::call_once runs the construction anew
-  // after an exception).
+  // With two extraction threads or more, a statistic that uses the informed detector and no
+  // reference built yet, start() builds the informed reference, which does not depend on the
+  // suspect, on a thread of its own (the detector calls it once the copy is registered and only
+  // when a resampling follows, which leaves cores idle); the destructor joins it. An error there
+  // is left to the later call of informed_reference(), which meets it again (std::call_once
+  // runs the construction anew after an exception).
   class Reference_ahead {
   public:
     explicit Reference_ahead(const Watermark_detector& detector) : detector_(detector) {}
@@ -289,7 +294,8 @@ private:
     }
     void start()
     {
-      if (detector_.statistic_ == Detection_statistic::sign || detector_.extraction_threads_ < 2 || thread_.joinable())
+      if (detector_.statistic_ == Detection_statistic::sign || detector_.extraction_threads_ < 2 || thread_.joinable() ||
+          detector_.informed_->built.load(std::memory_order_acquire))
         return;
       try {
         thread_ = std::thread([this] {
@@ -359,6 +365,17 @@ private:
       d.message_valid = true;
       d.message = inf.message;
     }
+  }
+
+  // Detects on what `align(started)` returns, a Copy_alignment that calls `started()` once the
+  // copy is registered, when the resampling begins: the informed reference may be built from
+  // there on (Reference_ahead).
+  template <typename Align>
+  Detection_result detect_staged(const Align& align, const std::string& key, double pfa) const
+  {
+    Reference_ahead ahead(*this);
+    const auto started = [&ahead] { ahead.start(); };
+    return detect_aligned(align(started), key, pfa);
   }
 
   Detection_result detect_aligned(const Copy_alignment<Point_3>& a, const std::string& key, double pfa) const

@@ -10,6 +10,7 @@
 #include <cgal_wm/relaxation.h>
 #include <cgal_wm/watermark.h>
 
+#include <cmath>
 #include <random>
 
 using test::K;
@@ -273,6 +274,39 @@ TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of th
     double a = 0., b = 0.;
     for (std::size_t i = 0; i < x.size(); ++i) a += hx[i] * y[i], b += x[i] * hty[i];
     CHECK(a == Approx(b).epsilon(1e-12));
+    // The filter search takes each fit's moments from the rows as the last step writes them:
+    // every row once, in vertex order, final, on a reused workspace; the same fit bit for bit.
+    std::vector<double> x3(3 * adj.size()), s3(3 * adj.size());
+    for (auto& v : x3) v = normal(gen);
+    for (auto& v : s3) v = normal(gen);
+    std::vector<char> present(adj.size(), 1);
+    for (std::size_t i = 0; i < present.size(); i += 5) present[i] = 0;
+    const Eigen::Vector3d centre(0.1, -0.2, 0.3), shift(0.01, 0.02, -0.03);
+    cgal_wm::internal::Filter_workspace work;
+    for (int round = 0; round < 2; ++round) {
+      auto whole = x3, seen = x3;
+      cgal_wm::internal::apply_linear_filter(adj, f, whole, 3);
+      std::vector<double> rows(x3.size(), std::nan(""));
+      std::size_t next = 0;
+      bool in_order = true;
+      cgal_wm::internal::Frame_moment_sums sums(centre, shift);
+      cgal_wm::internal::apply_linear_filter(adj, f, seen, 3, false, work, [&](std::size_t v, const double* row) {
+        in_order = in_order && v == next++;
+        std::copy(row, row + 3, rows.begin() + std::ptrdiff_t(3 * v));
+        if (present[v]) sums.add(row, &s3[3 * v]);
+      });
+      CHECK(in_order);
+      CHECK(next == adj.size());
+      CHECK(seen == whole);
+      CHECK(rows == whole);
+      const auto fused = cgal_wm::internal::fit_frame(sums.moments(), true, centre, shift);
+      const auto pass = cgal_wm::internal::fit_frame(whole, s3, present, true, centre, shift);
+      CHECK(fused.second == pass.second);
+      CHECK(fused.first.rotation == pass.first.rotation);
+      CHECK(fused.first.translation == pass.first.translation);
+      CHECK(fused.first.scale == pass.first.scale);
+      x3.swap(s3);
+    }
   }
   // the family's Laplacian is laplacian_smooth()
   Mesh smooth = with_positions(m, marked.positions);

@@ -235,33 +235,50 @@ inline void set_weighted_rows(Vertex_adjacency& adj, const std::vector<Face_indi
     }
 }
 
+// What a filter step calls with each vertex's new row once it is final, in vertex order
+// (`visit(i, row)`): nothing.
+struct No_row_visit {
+  void operator()(std::size_t, const double*) const {}
+};
+
 // One step of factor `lambda` with the rows `r` of `adj` on a `channels`-channel signal, or
 // with `transposed` its transpose x_i <- (1 - lambda s_i) x_i + lambda sum_{j in N(i)} s_j weight(j -> i) x_j.
-inline void weighted_step(const Vertex_adjacency& adj, const Weighted_rows& r, double lambda, std::vector<double>& x,
-                          std::size_t channels, bool transposed, std::vector<double>& tmp)
-{
-  const std::size_t n = adj.size();
+// `visit` (No_row_visit) sees the new rows.
+template <std::size_t C, typename Visit>
+void weighted_step_channels(const Vertex_adjacency& adj, const Weighted_rows& r, double lambda, std::vector<double>& x,
+                            std::size_t channels, bool transposed, std::vector<double>& tmp, const Visit& visit)
+{ // C channels (0: `channels` at run time, else C == channels)
+  const std::size_t n = adj.size(), k = C ? C : channels;
   tmp.assign(x.size(), 0.);
   for (std::size_t i = 0; i < n; ++i) {
-    double* out = &tmp[i * channels];
-    const double* own = &x[i * channels];
+    double* out = &tmp[i * k];
+    const double* own = &x[i * k];
     for (std::size_t e = adj.begin[i]; e < adj.begin[i + 1]; ++e) {
       const std::size_t j = adj.nbr[e];
       const double w = transposed ? lambda * r.scale[j] * r.weight[r.reverse[e]] : lambda * r.scale[i] * r.weight[e];
       if (w == 0.) continue;
-      const double* in = &x[j * channels];
-      for (std::size_t c = 0; c < channels; ++c) out[c] += w * in[c];
+      const double* in = &x[j * k];
+      for (std::size_t c = 0; c < k; ++c) out[c] += w * in[c];
     }
     const double keep = 1. - lambda * r.scale[i];
-    for (std::size_t c = 0; c < channels; ++c) out[c] += keep * own[c];
+    for (std::size_t c = 0; c < k; ++c) out[c] += keep * own[c];
+    visit(i, out);
   }
   x.swap(tmp);
 }
 
+template <typename Visit = No_row_visit>
+void weighted_step(const Vertex_adjacency& adj, const Weighted_rows& r, double lambda, std::vector<double>& x,
+                   std::size_t channels, bool transposed, std::vector<double>& tmp, const Visit& visit = Visit())
+{
+  if (channels == 3) weighted_step_channels<3>(adj, r, lambda, x, channels, transposed, tmp, visit);
+  else weighted_step_channels<0>(adj, r, lambda, x, channels, transposed, tmp, visit);
+}
+
 // umbrella_step() on `C` channels (0: `channels` at run time, else C == channels).
-template <std::size_t C>
+template <std::size_t C, typename Visit>
 void umbrella_step_channels(const Vertex_adjacency& adj, double lambda, std::vector<double>& x, std::size_t channels,
-                            bool transposed, std::vector<double>& tmp)
+                            bool transposed, std::vector<double>& tmp, const Visit& visit)
 {
   const std::size_t n = adj.size(), k = C ? C : channels;
   const double keep = 1. - lambda;
@@ -276,6 +293,7 @@ void umbrella_step_channels(const Vertex_adjacency& adj, double lambda, std::vec
       const std::size_t d = adj.degree(i);
       if (d == 0) {
         std::copy(own, own + k, out);
+        visit(i, out);
         continue;
       }
       std::fill(acc, acc + k, 0.);
@@ -285,6 +303,7 @@ void umbrella_step_channels(const Vertex_adjacency& adj, double lambda, std::vec
       }
       const double w = lambda / double(d);
       for (std::size_t c = 0; c < k; ++c) out[c] = keep * own[c] + w * acc[c];
+      visit(i, out);
     }
     x.swap(tmp);
     return;
@@ -297,14 +316,18 @@ void umbrella_step_channels(const Vertex_adjacency& adj, double lambda, std::vec
     for (std::size_t c = 0; c < k; ++c) tmp[j * k + c] = x[j * k + c] * inv;
   }
   for (std::size_t i = 0; i < n; ++i) {
-    if (adj.degree(i) == 0) continue; // an isolated vertex keeps its value
+    double* own = &x[i * k];
+    if (adj.degree(i) == 0) { // an isolated vertex keeps its value
+      visit(i, own);
+      continue;
+    }
     std::fill(acc, acc + k, 0.);
     for (std::size_t e = adj.begin[i]; e < adj.begin[i + 1]; ++e) {
       const double* in = &tmp[adj.nbr[e] * k];
       for (std::size_t c = 0; c < k; ++c) acc[c] += in[c];
     }
-    double* own = &x[i * k];
     for (std::size_t c = 0; c < k; ++c) own[c] = keep * own[c] + lambda * acc[c];
+    visit(i, own);
   }
 }
 
@@ -312,20 +335,24 @@ void umbrella_step_channels(const Vertex_adjacency& adj, double lambda, std::vec
 // every vertex at once (the step of attacks.h's laplacian_smooth()); isolated vertices keep
 // their value. With `transposed`, the transpose of that step:
 // x_i <- (1 - lambda) x_i + lambda sum_{j in N(i)} x_j / deg(j). The neighbours are summed
-// first and weighed once per vertex; `tmp` is scratch.
-inline void umbrella_step(const Vertex_adjacency& adj, double lambda, std::vector<double>& x, std::size_t channels,
-                          bool transposed, std::vector<double>& tmp)
+// first and weighed once per vertex; `tmp` is scratch, `visit` (No_row_visit) sees the new rows.
+template <typename Visit = No_row_visit>
+void umbrella_step(const Vertex_adjacency& adj, double lambda, std::vector<double>& x, std::size_t channels,
+                   bool transposed, std::vector<double>& tmp, const Visit& visit = Visit())
 {
-  if (channels == 3) umbrella_step_channels<3>(adj, lambda, x, channels, transposed, tmp);
-  else if (channels == 1) umbrella_step_channels<1>(adj, lambda, x, channels, transposed, tmp);
-  else umbrella_step_channels<0>(adj, lambda, x, channels, transposed, tmp);
+  if (channels == 3) umbrella_step_channels<3>(adj, lambda, x, channels, transposed, tmp, visit);
+  else if (channels == 1) umbrella_step_channels<1>(adj, lambda, x, channels, transposed, tmp, visit);
+  else umbrella_step_channels<0>(adj, lambda, x, channels, transposed, tmp, visit);
 }
 
 // One bi-Laplacian step (Linear_filter::bilaplacian) x <- x - lambda P (I - A)^2 x, P the
 // diagonal `adj.bilaplacian_scale`, or with `transposed` its transpose
-// x <- x - lambda (I - A^T)^2 P x. `a`, `b`, `tmp` are scratch.
-inline void bilaplacian_step(const Vertex_adjacency& adj, double lambda, std::vector<double>& x, std::size_t channels,
-                             bool transposed, std::vector<double>& a, std::vector<double>& b, std::vector<double>& tmp)
+// x <- x - lambda (I - A^T)^2 P x. `a`, `b`, `tmp` are scratch, `visit` (No_row_visit) sees
+// the new rows.
+template <typename Visit = No_row_visit>
+void bilaplacian_step(const Vertex_adjacency& adj, double lambda, std::vector<double>& x, std::size_t channels,
+                      bool transposed, std::vector<double>& a, std::vector<double>& b, std::vector<double>& tmp,
+                      const Visit& visit = Visit())
 {
   const std::size_t n = adj.size();
   a = x;
@@ -337,23 +364,34 @@ inline void bilaplacian_step(const Vertex_adjacency& adj, double lambda, std::ve
     umbrella_step(adj, 1., b, channels, transposed, tmp); // b = A a (A^T a)
     for (std::size_t k = 0; k < a.size(); ++k) a[k] -= b[k];
   }
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t c = 0; c < channels; ++c)
       x[i * channels + c] -= transposed ? a[i * channels + c] : lambda * adj.bilaplacian_scale[i] * a[i * channels + c];
+    visit(i, &x[i * channels]);
+  }
 }
 
-// Applies `f` (or its transpose) to a `channels`-channel signal. A cotangent filter needs
-// `adj.cotangent`, one with the border along the outline or fixed `adj.outline` or
-// `adj.fixed`, a bi-Laplacian one `adj.bilaplacian_scale` (set_weighted_rows()).
-inline void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter& f, std::vector<double>& x,
-                                std::size_t channels, bool transposed = false)
+// The scratch of apply_linear_filter(). Kept from one call to the next, it spares each step
+// its allocations, and the page faults of fresh memory that come with them for large signals.
+struct Filter_workspace {
+  std::vector<double> a, b, tmp;
+};
+
+// Applies `f` (or its transpose) to a `channels`-channel signal, with the scratch `w`; `visit`
+// (No_row_visit) sees each vertex's final row, in vertex order, as the last step writes it
+// (nothing for the identity). A cotangent filter needs `adj.cotangent`, one with the border
+// along the outline or fixed `adj.outline` or `adj.fixed`, a bi-Laplacian one
+// `adj.bilaplacian_scale` (set_weighted_rows()).
+template <typename Visit = No_row_visit>
+void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter& f, std::vector<double>& x,
+                         std::size_t channels, bool transposed, Filter_workspace& w, const Visit& visit = Visit())
 {
   if (f.family == Linear_filter::identity || f.steps == 0) return;
   if (f.family == Linear_filter::bilaplacian) {
     if (adj.bilaplacian_scale.size() != adj.size())
       throw Error("cgal_wm: this filter needs the weighted rows of the original");
-    std::vector<double> a, b, tmp;
-    for (unsigned s = 0; s < f.steps; ++s) bilaplacian_step(adj, f.lambda, x, channels, transposed, a, b, tmp);
+    for (unsigned s = 0; s + 1 < f.steps; ++s) bilaplacian_step(adj, f.lambda, x, channels, transposed, w.a, w.b, w.tmp);
+    bilaplacian_step(adj, f.lambda, x, channels, transposed, w.a, w.b, w.tmp, visit);
     return;
   }
   const bool cot = f.family == Linear_filter::cotangent;
@@ -364,19 +402,29 @@ inline void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter
                                                                    : nullptr;
   if (rows && rows->empty() && adj.size() > 0)
     throw Error("cgal_wm: this filter needs the weighted rows of the original");
-  std::vector<double> tmp;
-  auto step = [&](double factor) {
-    if (rows) weighted_step(adj, *rows, factor, x, channels, transposed, tmp);
-    else umbrella_step(adj, factor, x, channels, transposed, tmp);
+  auto step = [&](double factor, const auto& see) {
+    if (rows) weighted_step(adj, *rows, factor, x, channels, transposed, w.tmp, see);
+    else umbrella_step(adj, factor, x, channels, transposed, w.tmp, see);
   };
   for (unsigned s = 0; s < f.steps; ++s) {
+    const bool last = s + 1 == f.steps;
     if (f.family != Linear_filter::taubin) {
-      step(f.lambda);
+      if (last) step(f.lambda, visit);
+      else step(f.lambda, No_row_visit());
     } else { // one Taubin step is Q_mu P_lambda; its transpose P_lambda^T Q_mu^T
-      step(transposed ? f.mu : f.lambda);
-      step(transposed ? f.lambda : f.mu);
+      step(transposed ? f.mu : f.lambda, No_row_visit());
+      if (last) step(transposed ? f.lambda : f.mu, visit);
+      else step(transposed ? f.lambda : f.mu, No_row_visit());
     }
   }
+}
+
+// The same with scratch of its own.
+inline void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter& f, std::vector<double>& x,
+                                std::size_t channels, bool transposed = false)
+{
+  Filter_workspace w;
+  apply_linear_filter(adj, f, x, channels, transposed, w);
 }
 
 // A filter of the family and the similarity that goes with it: G(H(O)) is the closest such
@@ -399,19 +447,16 @@ struct Frame_moments {
   Eigen::Matrix3d xx = Eigen::Matrix3d::Zero(), dx = Eigen::Matrix3d::Zero(); // sums of x xᵀ, d xᵀ
 };
 
-// One pass over the present vertices of X (3 channels) and S.
-inline Frame_moments frame_moments(const std::vector<double>& X, const std::vector<double>& S,
-                                   const std::vector<char>& present, const Eigen::Vector3d& c,
-                                   const Eigen::Vector3d& delta)
-{
-  double n = 0., dd = 0., sx0 = 0., sx1 = 0., sx2 = 0., sd0 = 0., sd1 = 0., sd2 = 0.;
-  double xx00 = 0., xx01 = 0., xx02 = 0., xx11 = 0., xx12 = 0., xx22 = 0.;
-  double dx00 = 0., dx01 = 0., dx02 = 0., dx10 = 0., dx11 = 0., dx12 = 0., dx20 = 0., dx21 = 0., dx22 = 0.;
-  const double c0 = c[0], c1 = c[1], c2 = c[2], e0 = delta[0], e1 = delta[1], e2 = delta[2];
-  for (std::size_t i = 0; i < present.size(); ++i) {
-    if (!present[i]) continue;
-    const double* p = &X[3 * i];
-    const double* q = &S[3 * i];
+// The sums of Frame_moments, one pair at a time: add() the pairs in vertex order.
+class Frame_moment_sums {
+public:
+  Frame_moment_sums(const Eigen::Vector3d& c, const Eigen::Vector3d& delta)
+      : c0(c[0]), c1(c[1]), c2(c[2]), e0(delta[0]), e1(delta[1]), e2(delta[2])
+  {
+  }
+  // The pair (x = p, s = q), each 3 doubles.
+  void add(const double* p, const double* q)
+  {
     const double x0 = p[0] - c0, x1 = p[1] - c1, x2 = p[2] - c2;
     const double d0 = q[0] - p[0] - e0, d1 = q[1] - p[1] - e1, d2 = q[2] - p[2] - e2;
     n += 1.;
@@ -423,14 +468,34 @@ inline Frame_moments frame_moments(const std::vector<double>& X, const std::vect
     dx10 += d1 * x0, dx11 += d1 * x1, dx12 += d1 * x2;
     dx20 += d2 * x0, dx21 += d2 * x1, dx22 += d2 * x2;
   }
-  Frame_moments m;
-  m.n = n;
-  m.dd = dd;
-  m.sx = Eigen::Vector3d(sx0, sx1, sx2);
-  m.sd = Eigen::Vector3d(sd0, sd1, sd2);
-  m.xx << xx00, xx01, xx02, xx01, xx11, xx12, xx02, xx12, xx22;
-  m.dx << dx00, dx01, dx02, dx10, dx11, dx12, dx20, dx21, dx22;
-  return m;
+  Frame_moments moments() const
+  {
+    Frame_moments m;
+    m.n = n;
+    m.dd = dd;
+    m.sx = Eigen::Vector3d(sx0, sx1, sx2);
+    m.sd = Eigen::Vector3d(sd0, sd1, sd2);
+    m.xx << xx00, xx01, xx02, xx01, xx11, xx12, xx02, xx12, xx22;
+    m.dx << dx00, dx01, dx02, dx10, dx11, dx12, dx20, dx21, dx22;
+    return m;
+  }
+
+private:
+  double c0, c1, c2, e0, e1, e2;
+  double n = 0., dd = 0., sx0 = 0., sx1 = 0., sx2 = 0., sd0 = 0., sd1 = 0., sd2 = 0.;
+  double xx00 = 0., xx01 = 0., xx02 = 0., xx11 = 0., xx12 = 0., xx22 = 0.;
+  double dx00 = 0., dx01 = 0., dx02 = 0., dx10 = 0., dx11 = 0., dx12 = 0., dx20 = 0., dx21 = 0., dx22 = 0.;
+};
+
+// One pass over the present vertices of X (3 channels) and S.
+inline Frame_moments frame_moments(const std::vector<double>& X, const std::vector<double>& S,
+                                   const std::vector<char>& present, const Eigen::Vector3d& c,
+                                   const Eigen::Vector3d& delta)
+{
+  Frame_moment_sums sums(c, delta);
+  for (std::size_t i = 0; i < present.size(); ++i)
+    if (present[i]) sums.add(&X[3 * i], &S[3 * i]);
+  return sums.moments();
 }
 
 // The cost sum |s_i - (A x_i + t)|^2 (x, s about c) of x -> A x + t from the moments: with
@@ -443,21 +508,10 @@ inline double frame_cost(const Frame_moments& m, const Eigen::Matrix3d& A, const
   return std::max(0., c);
 }
 
-// The least-squares similarity from X onto S over present vertices (the identity when
-// `similarity` is false, fewer than 3 vertices are present or it fits as well) and the cost
-// it leaves, from one pass and no allocation: Umeyama's fit (as fit_similarity(), scale at
-// least the smallest positive double) and its cost in closed form from the moments about `c`
-// and `delta` (frame_moments()). With c near the vertices and delta near the mean of S - X
-// the cost keeps its digits as long as the similarity moves the vertices by little more than
-// the residual (a registered suspect); far from that it may lose some, which can only change
-// which of two nearly equal fits is taken and the last digits of the residual reported. `mean_difference`, if given, receives the mean of
-// S - X (the best shift for the next, similar X).
-inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, const std::vector<double>& S,
-                                               const std::vector<char>& present, bool similarity,
-                                               const Eigen::Vector3d& c, const Eigen::Vector3d delta,
-                                               Eigen::Vector3d* mean_difference = nullptr)
+// fit_frame() below from the moments `m` of the pairs about `c` and `delta`.
+inline std::pair<Similarity, double> fit_frame(const Frame_moments& m, bool similarity, const Eigen::Vector3d& c,
+                                               const Eigen::Vector3d delta, Eigen::Vector3d* mean_difference = nullptr)
 { // `delta` by value: `mean_difference` may point to the caller's shift
-  const Frame_moments m = frame_moments(X, S, present, c, delta);
   if (mean_difference) *mean_difference = m.n > 0. ? Eigen::Vector3d(delta + m.sd / m.n) : delta;
   const double identity_cost = frame_cost(m, Eigen::Matrix3d::Identity(), -delta);
   std::pair<Similarity, double> best{Similarity(), identity_cost};
@@ -477,6 +531,24 @@ inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, con
     best.second = cost;
   }
   return best;
+}
+
+// The least-squares similarity from X onto S over present vertices (the identity when
+// `similarity` is false, fewer than 3 vertices are present or it fits as well) and the cost
+// it leaves, from one pass and no allocation: Umeyama's fit (as fit_similarity(), scale at
+// least the smallest positive double) and its cost in closed form from the moments about `c`
+// and `delta` (frame_moments()). With c near the vertices and delta near the mean of S - X
+// the cost keeps its digits as long as the similarity moves the vertices by little more than
+// the residual (a registered suspect); far from that it may lose some, which can only change
+// which of two nearly equal fits is taken and the last digits of the residual reported.
+// `mean_difference`, if given, receives the mean of S - X (the best shift for the next,
+// similar X).
+inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, const std::vector<double>& S,
+                                               const std::vector<char>& present, bool similarity,
+                                               const Eigen::Vector3d& c, const Eigen::Vector3d delta,
+                                               Eigen::Vector3d* mean_difference = nullptr)
+{
+  return fit_frame(frame_moments(X, S, present, c, delta), similarity, c, delta, mean_difference);
 }
 
 // The mean of S over the present vertices (the origin 0 when none is).
@@ -515,7 +587,8 @@ inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, con
 
 // The fit of least cost among the identity and 1 to `max_steps` steps of each of `families`
 // (each given with `steps` 1). Cost: |families| x max_steps filter steps on 3 channels and as
-// many similarity fits (one pass over the present vertices each).
+// many similarity fits, whose moments each step gathers as it writes the rows (the same sums,
+// in the same order, as a pass of its own).
 inline Filter_fit choose_filter(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
                                 const std::vector<char>& present, const std::vector<Linear_filter>& families,
                                 unsigned max_steps, bool similarity, unsigned threads = 1)
@@ -527,16 +600,21 @@ inline Filter_fit choose_filter(const Vertex_adjacency& adj, const std::vector<d
   // Each family on its own (on `threads` threads): its first step of least cost. Taken in
   // family order, a family replaces the best so far only when strictly cheaper, so the choice
   // is the first minimum of the serial search over every step of every family.
+  // Each step's fit takes its moments from the rows as the step writes them.
   std::vector<Filter_fit> per_family(families.size());
   parallel_for(families.size(), threads, [&](std::size_t i) {
     const Linear_filter& f = families[i];
     Filter_fit& best = per_family[i];
     best.cost = std::numeric_limits<double>::infinity();
     std::vector<double> X = O;
+    Filter_workspace work;
     Eigen::Vector3d shift = shift0;
     for (unsigned k = 1; k <= max_steps; ++k) {
-      apply_linear_filter(adj, f, X, 3); // one more step
-      auto [g, c] = fit_frame(X, S, present, similarity, centre, shift, &shift);
+      Frame_moment_sums sums(centre, shift);
+      apply_linear_filter(adj, f, X, 3, false, work, [&](std::size_t v, const double* row) {
+        if (present[v]) sums.add(row, &S[3 * v]);
+      }); // one more step
+      auto [g, c] = fit_frame(sums.moments(), similarity, centre, shift, &shift);
       if (c < best.cost) {
         best = {f, g, c};
         best.filter.steps = k;

@@ -768,6 +768,33 @@ TEST_CASE("the vertex reading: a Loop-subdivided copy read through Loop's mask, 
   }
 }
 
+TEST_CASE("the filtered Gram matrix is that of the whole filtered responses, bit for bit", "[informed]")
+{
+  // filtered_gram() filters the responses a block of channels at a time and reads them in
+  // place for the identity with nothing missing; each channel is filtered alone, so the
+  // matrix must be the one of the straightforward computation in every bit.
+  using F = cgal_wm::Linear_filter;
+  const Marked_head h;
+  const auto& ref = h.ref;
+  const std::size_t N = ref.vertex_count(), M = h.marked.record.marked.size();
+  REQUIRE(M > 16); // more than one block
+  std::vector<char> all(N, 1), some(N, 1);
+  for (std::size_t v = 0; v < N; v += 7) some[v] = 0;
+  for (const F f : {F{}, F{F::laplacian, 0.5, 0., 4}, F{F::taubin, 0.5, -0.53, 3}, F{F::cotangent, 0.9, 0., 2},
+                    F{F::laplacian, 0.5, 0., 3, F::fixed}, F{F::bilaplacian, 0.25, 0., 2}}) {
+    for (const auto* present : {&all, &some}) {
+      INFO(f.description() << (present == &all ? ", all present" : ", some missing"));
+      std::vector<double> x = ref.responses();
+      cgal_wm::internal::apply_linear_filter(ref.adjacency(), f, x, M);
+      for (std::size_t v = 0; v < N; ++v)
+        if (!(*present)[v]) std::fill(x.begin() + std::ptrdiff_t(v * M), x.begin() + std::ptrdiff_t((v + 1) * M), 0.);
+      const Eigen::Map<const Eigen::MatrixXd> X(x.data(), Eigen::Index(M), Eigen::Index(N));
+      const Eigen::MatrixXd expected = X * X.transpose();
+      CHECK(cgal_wm::internal::filtered_gram(ref, f, *present) == expected);
+    }
+  }
+}
+
 TEST_CASE("the informed readings on several threads are the serial ones bit for bit", "[informed][threads]")
 {
   // The filter search gives each family to a thread and keeps the first minimum in family

@@ -323,14 +323,36 @@ inline std::vector<Linear_filter> filter_family(const Informed_detection_options
 
 namespace internal {
 
-// (H B)^T diag(present) (H B) for the responses B_i of the marked vertices (M x M).
+// (H B)^T diag(present) (H B) for the responses B_i of the marked vertices (M x M). With the
+// identity and every vertex present it reads the reference's own matrix; otherwise it takes a
+// copy, and filters it a block of channels at a time, so that the filter's scratch is a
+// block's and not another N x M (every channel is filtered alone: the values are those of
+// one pass over all M).
 template <typename Kernel>
 Eigen::MatrixXd filtered_gram(const Informed_reference<Kernel>& ref, const Linear_filter& H,
                               const std::vector<char>& present)
 {
   const std::size_t N = ref.vertex_count(), M = ref.record().marked.size();
+  const bool identity = H.family == Linear_filter::identity || H.steps == 0;
+  if (identity && std::find(present.begin(), present.end(), char(0)) == present.end()) {
+    const Eigen::Map<const Eigen::MatrixXd> X(ref.responses().data(), Eigen::Index(M), Eigen::Index(N));
+    return X * X.transpose();
+  }
   std::vector<double> x = ref.responses();
-  apply_linear_filter(ref.adjacency(), H, x, M);
+  if (!identity) {
+    constexpr std::size_t block = 16;
+    std::vector<double> channels;
+    Filter_workspace work;
+    for (std::size_t j0 = 0; j0 < M; j0 += block) {
+      const std::size_t b = std::min(block, M - j0);
+      channels.resize(N * b);
+      for (std::size_t v = 0; v < N; ++v)
+        std::copy_n(x.begin() + std::ptrdiff_t(v * M + j0), b, channels.begin() + std::ptrdiff_t(v * b));
+      apply_linear_filter(ref.adjacency(), H, channels, b, false, work);
+      for (std::size_t v = 0; v < N; ++v)
+        std::copy_n(channels.begin() + std::ptrdiff_t(v * b), b, x.begin() + std::ptrdiff_t(v * M + j0));
+    }
+  }
   for (std::size_t v = 0; v < N; ++v)
     if (!present[v]) std::fill(x.begin() + std::ptrdiff_t(v * M), x.begin() + std::ptrdiff_t((v + 1) * M), 0.);
   const Eigen::Map<const Eigen::MatrixXd> X(x.data(), Eigen::Index(M), Eigen::Index(N));

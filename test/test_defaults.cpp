@@ -2,8 +2,10 @@
 // defaults.h: the defaults are the documented values, and the record agrees with them; and
 // heap.h, the opt-in allocator setting the command makes at start.
 
-#include <cgal_wm/defaults.h>
+// heap.h first, as a program may include it: it must find out on its own that it is on glibc
 #include <cgal_wm/heap.h>
+
+#include <cgal_wm/defaults.h>
 #include <cgal_wm/record.h>
 
 #include <catch2/catch.hpp>

@@ -17,6 +17,8 @@
 /// The `cgal_wm` command calls it at start. Nothing in the library calls it: it changes the
 /// whole process, which is the program's choice.
 
+#include <cstdlib> // the C library's own header first: it defines __GLIBC__ on glibc
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif

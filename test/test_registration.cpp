@@ -6,6 +6,7 @@
 #include "test_util.h"
 
 #include <cgal_wm/attacks.h>
+#include <cgal_wm/internal/geometry.h>
 #include <cgal_wm/random.h>
 #include <cgal_wm/registration.h>
 
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <array>
 #include <limits>
+#include <memory>
 #include <random>
 #include <set>
 #include <tuple>
@@ -58,12 +60,12 @@ void check_recovers_random_similarities(const std::string& name)
 TEST_CASE("the registration of a fixed cropped, moved copy is pinned bit for bit", "[registration][pinned]")
 {
   // Reference hashes of (rotation, translation, scale, residual, iterations), recorded when
-  // each closest-point search began to start from the point's last partner (an exact search
-  // either way, but a point at equal distance from two faces may now get the other face's
-  // normal, so the transform moved in its last bits: the worst vertex error is 3e-12 of the
-  // diagonal on head, 8e-13 on elephant).
-  for (const auto& [name, expected] : {std::make_pair("head", std::uint64_t(0xc856b5416508afbaULL)),
-                                     std::make_pair("elephant", std::uint64_t(0xd8fab576b54a2d4bULL))}) {
+  // the closest-point searches began to visit the nearer box first (exact searches before and
+  // after, but a point at equal distance from two faces may now get the other face's normal,
+  // so the transform moved in its last bits: the worst vertex error is 3.2e-12 of the diagonal
+  // on head, 7.6e-13 on elephant, as it was with the pins before).
+  for (const auto& [name, expected] : {std::make_pair("head", std::uint64_t(0xa9388ab285e2caefULL)),
+                                     std::make_pair("elephant", std::uint64_t(0x9055a12b3a4d9923ULL))}) {
     const Mesh m = test::load(name);
     const double diag = test::diagonal(m);
     const Mesh suspect = test_geometry::cropped_moved(m, diag);
@@ -107,6 +109,60 @@ TEST_CASE("registration on several threads gives the serial result bit for bit",
   const auto serial_points = cgal_wm::register_suspect_points(m, points);
   const auto threaded_points = cgal_wm::register_suspect_points(m, points, cgal_wm::parameters::number_of_threads(2u));
   CHECK(hash(threaded_points) == hash(serial_points));
+}
+
+TEST_CASE("the searches behind registration find the nearest vertex and the nearest surface point", "[registration][search]")
+{
+  // Nearest_point_tree (screening) and the nearer-first closest-point search (trials,
+  // refinement, resampling, the surface reading) against brute force, for queries on, near and
+  // far from the surface, with and without a start; the vertex set has coincident points.
+  const Mesh m = test::load("elephant");
+  const double diag = test::diagonal(m);
+  std::vector<Eigen::Vector3d> points;
+  for (auto v : m.vertices()) points.push_back(cgal_wm::internal::to_eigen(m.point(v)));
+  for (std::size_t i = 0; i < 50; ++i) points.push_back(points[37 * i]); // coincident copies
+  const cgal_wm::internal::Nearest_point_tree vertices(points);
+  const auto tiny = std::vector<Eigen::Vector3d>(points.begin(), points.begin() + 5);
+  const cgal_wm::internal::Nearest_point_tree small(tiny); // a single leaf
+  auto faces_tree = std::make_unique<cgal_wm::internal::Face_tree<Mesh, Mesh::Property_map<Mesh::Vertex_index, Point>>>(
+      faces(m).first, faces(m).second, m, m.points());
+  cgal_wm::internal::finish_distance_tree(*faces_tree);
+
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1., 1.);
+  std::uniform_int_distribution<std::size_t> pick(0, points.size() - 1);
+  for (int k = 0; k < 600; ++k) {
+    const double reach = k % 3 == 0 ? 0. : k % 3 == 1 ? 1e-3 * diag : 2. * diag; // on, near, far
+    const Eigen::Vector3d q = points[pick(rng)] + reach * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    double best = std::numeric_limits<double>::infinity(), best_small = best;
+    for (const auto& p : points) best = std::min(best, (p - q).squaredNorm());
+    for (const auto& p : tiny) best_small = std::min(best_small, (p - q).squaredNorm());
+    CHECK((points[vertices.nearest(q)] - q).squaredNorm() == best);
+    CHECK((points[vertices.nearest(q, pick(rng))] - q).squaredNorm() == best);
+    CHECK((tiny[small.nearest(q, k % 5)] - q).squaredNorm() == best_small);
+
+    const Point qp(q.x(), q.y(), q.z());
+    double surface = std::numeric_limits<double>::infinity();
+    for (auto f : m.faces()) {
+      const auto h = m.halfedge(f);
+      const K::Triangle_3 t(m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h))));
+      surface = std::min(surface, CGAL::squared_distance(qp, t));
+    }
+    const auto hit = cgal_wm::internal::closest_point_and_primitive(*faces_tree, qp);
+    const auto from_start = cgal_wm::internal::closest_point_and_primitive(
+        *faces_tree, qp, std::make_pair(m.point(m.source(m.halfedge(*m.faces().begin()))), *m.faces().begin()));
+    for (const auto& h : {hit, from_start}) {
+      const double d = CGAL::squared_distance(qp, h.first);
+      INFO("query " << k << ": distance " << std::sqrt(d) / diag << ", brute force " << std::sqrt(surface) / diag
+                     << " of the diagonal");
+      // the projection rounds the point's coordinates: equal up to that
+      CHECK(std::abs(std::sqrt(d) - std::sqrt(surface)) <= 1e-12 * diag);
+      // the point lies on the face reported with it
+      const auto e = m.halfedge(h.second);
+      const K::Triangle_3 t(m.point(m.source(e)), m.point(m.target(e)), m.point(m.target(m.next(e))));
+      CHECK(CGAL::squared_distance(h.first, t) <= 1e-20 * diag * diag);
+    }
+  }
 }
 
 TEST_CASE("an exact copy under a random similarity is recovered to 1e-6", "[registration]")

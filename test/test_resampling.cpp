@@ -38,15 +38,17 @@ TEST_CASE("resampled positions of fixed copies are pinned bit for bit", "[resamp
 {
   // Reference hashes of the positions and missing flags, recorded from the implementation
   // before it was split into stages (the cropped copies' again when registration's
-  // closest-point searches began to start from the last partners, which moved the registered
-  // copy in its last bits); any change of result shows here.
+  // closest-point searches began to start from the last partners, and again when they began
+  // to visit the nearer box first: both moved the registered copy in its last bits; the
+  // simplified copies, which are not registered, kept their hashes through the second); any
+  // change of result shows here.
   struct Pin {
     const char* mesh;
     std::uint64_t cropped, simplified;
     std::size_t matched, projected, missing;
   };
-  for (const Pin& pin : {Pin{"head", 0x6d89a4615ab2b840ULL, 0x81340c2893abda7cULL, 301, 1186, 131},
-                        Pin{"elephant", 0x9674e96a87f344aaULL, 0xd5e5f5ca8d32f7e3ULL, 326, 2449, 625}}) {
+  for (const Pin& pin : {Pin{"head", 0x1836832be25747baULL, 0x81340c2893abda7cULL, 301, 1186, 131},
+                        Pin{"elephant", 0x4326e8376221f415ULL, 0xd5e5f5ca8d32f7e3ULL, 326, 2449, 625}}) {
     const Mesh m = test::load(pin.mesh);
     const double diag = test::diagonal(m);
     Mesh cropped = test_geometry::cropped_moved(m, diag);

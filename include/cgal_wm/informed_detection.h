@@ -617,7 +617,7 @@ std::vector<std::optional<Surface_foot>> surface_feet(const Informed_reference<K
     const Eigen::Vector3d q(CGAL::to_double(points[j].x()), CGAL::to_double(points[j].y()),
                             CGAL::to_double(points[j].z()));
     if (!q.allFinite()) return;
-    const auto hit = tree.closest_point_and_primitive(points[j]);
+    const auto hit = internal::closest_point_and_primitive(tree, points[j]);
     const auto k = std::size_t(hit.second - triangles.cbegin());
     const auto& t = ref.faces()[face_of[k]];
     const Eigen::Vector3d foot(CGAL::to_double(hit.first.x()), CGAL::to_double(hit.first.y()),

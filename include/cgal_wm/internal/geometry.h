@@ -3,7 +3,7 @@
 #define CGAL_WM_INTERNAL_GEOMETRY_H
 
 // Geometry shared by registration, resampling, metrics and detection: point conversions, the
-// AABB tree of a mesh's faces and the normal of a nearest-point hit, a k-d tree that reports
+// AABB tree of a mesh's faces and the normal of a nearest-point hit, k-d trees that report
 // vertex indices, bounding boxes, RMS displacement and 1-rings by index.
 
 #include <cgal_wm/exceptions.h>
@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -169,6 +170,101 @@ void finish_distance_tree(Tree& tree)
   tree.build();
 }
 
+// The traversal traits of a nearer-first closest-point search (see
+// closest_point_and_primitive() below). A face replaces the best hit as in CGAL's own search
+// (`Projection_traits`): when its closest point is no farther and is a different point.
+// A box is opened when its squared distance, in doubles, is within 10⁻¹² (relative) of the
+// best one, so that rounding never closes a box the exact test would open.
+template <typename Tree>
+class Nearest_first_projection {
+  using Traits = typename Tree::AABB_traits;
+  using Point = typename Tree::Point;
+  using Hit = typename Tree::Point_and_primitive_id;
+
+public:
+  using Priority = double; // minus the squared distance to the box: the nearer box first
+
+  Nearest_first_projection(const Point& q, const Hit& start, const Traits& traits)
+      : q_(to_eigen(q)), hit_(start), traits_(traits), bound_(widened(squared(q_ - to_eigen(start.first))))
+  {
+  }
+
+  constexpr bool go_further() const { return true; }
+
+  template <typename Primitive>
+  void intersection(const Point& query, const Primitive& primitive)
+  {
+    // a face whose bounding box lies beyond the bound cannot hold a nearer point: CGAL's
+    // projection would return the bound unchanged
+    const auto t = CGAL::internal::Primitive_helper<Traits>::get_datum(primitive, traits_);
+    Eigen::Vector3d lo = to_eigen(t.vertex(0)), hi = lo;
+    for (int k = 1; k < 3; ++k) {
+      const Eigen::Vector3d v = to_eigen(t.vertex(k));
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    if (box_distance(lo, hi) > bound_) return;
+    const Point c = traits_.closest_point_object()(query, primitive, hit_.first);
+    if (!traits_.equal_3_object()(c, hit_.first)) {
+      hit_ = Hit(c, primitive.id());
+      bound_ = widened(squared(q_ - to_eigen(c)));
+    }
+  }
+
+  template <typename Node>
+  bool do_intersect(const Point&, const Node& node) const
+  {
+    return box_distance(node.bbox()) <= bound_;
+  }
+
+  template <typename Node>
+  std::pair<bool, Priority> do_intersect_with_priority(const Point&, const Node& node) const
+  {
+    const double d = box_distance(node.bbox());
+    return {d <= bound_, -d};
+  }
+
+  const Hit& hit() const { return hit_; }
+
+private:
+  static double squared(const Eigen::Vector3d& v) { return v.squaredNorm(); }
+  static double widened(double d) { return d * (1. + 1e-12); }
+  double box_distance(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const
+  {
+    return (lo - q_).cwiseMax(q_ - hi).cwiseMax(0.).squaredNorm();
+  }
+  double box_distance(const CGAL::Bbox_3& b) const
+  {
+    return box_distance(Eigen::Vector3d(b.xmin(), b.ymin(), b.zmin()), Eigen::Vector3d(b.xmax(), b.ymax(), b.zmax()));
+  }
+
+  Eigen::Vector3d q_;
+  Hit hit_;
+  const Traits& traits_;
+  double bound_;
+};
+
+// The point of `tree` nearest to `q` and its primitive, as `tree.closest_point_and_primitive(q,
+// start)` finds them, but with the children of every node visited nearer box first
+// (`AABB_tree::traversal_with_priority()`): the bound shrinks sooner and fewer faces are
+// tested. `start` is any hit (a point of the tree's primitives and its id); without one, the
+// tree's own search tree gives it. Among equally near faces the search may report another one
+// than CGAL's depth-first order would; the point is the same up to rounding.
+template <typename Tree>
+typename Tree::Point_and_primitive_id closest_point_and_primitive(const Tree& tree, const typename Tree::Point& q,
+                                                                  const typename Tree::Point_and_primitive_id& start)
+{
+  Nearest_first_projection<Tree> search(q, start, tree.traits());
+  tree.traversal_with_priority(q, search);
+  return search.hit();
+}
+
+template <typename Tree>
+typename Tree::Point_and_primitive_id closest_point_and_primitive(const Tree& tree, const typename Tree::Point& q)
+{
+  return closest_point_and_primitive(tree, q, tree.best_hint(q));
+}
+
 // Unit normal (as doubles) of face `f`, zero for a degenerate face.
 template <typename TriangleMesh, typename VertexPointMap>
 Eigen::Vector3d unit_face_normal(typename boost::graph_traits<TriangleMesh>::face_descriptor f, const TriangleMesh& tm,
@@ -217,6 +313,114 @@ public:
 private:
   Point_map map_;
   typename Search::Tree tree_;
+};
+
+// An exact nearest-point search over a fixed set of points, for many queries that each start
+// near a known point (the ICP steps of registration's screening move every point a little):
+// points copied in tree order, leaves of at most `leaf_size` points, median splits across
+// the widest side of each range's box, and every node's tight bounding box, which prunes well
+// also for queries far from the points. The last answer bounds the next search from its first
+// visit. A point at the same distance as the best one found so far does not replace it, so
+// among equally near points the start, then the first in tree order, is reported.
+class Nearest_point_tree {
+public:
+  static constexpr std::size_t none = std::size_t(-1);
+
+  // \pre `points` is not empty and its coordinates are finite
+  explicit Nearest_point_tree(const std::vector<Eigen::Vector3d>& points) : points_(points), order_(points.size())
+  {
+    for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+    nodes_.reserve(4 * (points.size() / leaf_size + 1));
+    build(0, order_.size());
+    sorted_.reserve(points.size());
+    for (std::size_t i : order_) sorted_.push_back(points_[i]);
+  }
+
+  // Index (into the constructor's `points`) of a point nearest to `q`; `start`, an index or
+  // `none`, is a guess that only prunes the search.
+  std::size_t nearest(const Eigen::Vector3d& q, std::size_t start = none) const
+  {
+    Best b;
+    if (start != none) {
+      b.index = start;
+      b.distance = (points_[start] - q).squaredNorm();
+    }
+    visit(0, q, b);
+    return b.index;
+  }
+
+private:
+  static constexpr std::size_t leaf_size = 32;
+  struct Node {
+    Eigen::Vector3d min, max;        // bounding box of the node's points
+    std::size_t lo = 0, hi = 0;      // its points: sorted_[lo, hi)
+    std::size_t left = 0, right = 0; // children (none in a leaf)
+  };
+  struct Best {
+    std::size_t index = none;
+    double distance = std::numeric_limits<double>::infinity();
+  };
+
+  static double box_distance(const Node& n, const Eigen::Vector3d& q)
+  {
+    return (n.min - q).cwiseMax(q - n.max).cwiseMax(0.).squaredNorm();
+  }
+
+  // Makes the node of order_[lo, hi) and returns its index.
+  std::size_t build(std::size_t lo, std::size_t hi)
+  {
+    const std::size_t k = nodes_.size();
+    nodes_.emplace_back();
+    Eigen::Vector3d mn = points_[order_[lo]], mx = mn;
+    for (std::size_t i = lo + 1; i < hi; ++i) {
+      mn = mn.cwiseMin(points_[order_[i]]);
+      mx = mx.cwiseMax(points_[order_[i]]);
+    }
+    nodes_[k].min = mn;
+    nodes_[k].max = mx;
+    nodes_[k].lo = lo;
+    nodes_[k].hi = hi;
+    nodes_[k].left = nodes_[k].right = none;
+    if (hi - lo <= leaf_size) return k;
+    int axis;
+    (mx - mn).maxCoeff(&axis);
+    const std::size_t mid = lo + (hi - lo) / 2;
+    std::nth_element(order_.begin() + std::ptrdiff_t(lo), order_.begin() + std::ptrdiff_t(mid),
+                     order_.begin() + std::ptrdiff_t(hi),
+                     [&](std::size_t a, std::size_t b) { return points_[a][axis] < points_[b][axis]; });
+    const std::size_t left = build(lo, mid);
+    const std::size_t right = build(mid, hi);
+    nodes_[k].left = left;
+    nodes_[k].right = right;
+    return k;
+  }
+
+  void visit(std::size_t k, const Eigen::Vector3d& q, Best& b) const
+  {
+    const Node& n = nodes_[k];
+    if (n.left == none) {
+      for (std::size_t i = n.lo; i < n.hi; ++i) {
+        const double d = (sorted_[i] - q).squaredNorm();
+        if (d < b.distance) {
+          b.distance = d;
+          b.index = order_[i];
+        }
+      }
+      return;
+    }
+    double dl = box_distance(nodes_[n.left], q), dr = box_distance(nodes_[n.right], q);
+    std::size_t first = n.left, second = n.right;
+    if (dr < dl) {
+      std::swap(first, second);
+      std::swap(dl, dr);
+    }
+    if (dl < b.distance) visit(first, q, b);
+    if (dr < b.distance) visit(second, q, b);
+  }
+
+  std::vector<Eigen::Vector3d> points_, sorted_;
+  std::vector<std::size_t> order_;
+  std::vector<Node> nodes_;
 };
 
 } // namespace internal

@@ -145,10 +145,11 @@ public:
   struct Hint {
     typename Tree::Point_and_primitive_id hit;
     bool known = false;
+    std::size_t vertex = Nearest_point_tree::none; // the nearest-vertex mode's last answer
   };
 
   Registration_target(const TriangleMesh& tm, const VertexPointMap& vpm)
-      : tm_(tm), vpm_(vpm), points_(point_vector(tm, vpm)), vertex_tree_(points_),
+      : tm_(tm), vpm_(vpm), points_(point_vector(tm, vpm)), vertex_tree_(to_eigen(points_)),
         faces_tree_(faces(tm).first, faces(tm).second, tm, vpm)
   {
     finish_distance_tree(faces_tree_); // the k-d tree is finished by its own constructor
@@ -157,15 +158,17 @@ public:
   Registration_target& operator=(const Registration_target&) = delete;
 
   // The partner of `x` (in the original's frame) and, with normals, the face normal there;
-  // `hint` (surface modes only) starts the search when known and is set to the answer.
+  // `hint` starts the search when known and is set to the answer.
   void partner(const Eigen::Vector3d& x, Pairing mode, Eigen::Vector3d& y, Eigen::Vector3d& normal, Hint& hint) const
   {
-    const Point q = to_point<Point>(x);
     if (mode == Pairing::nearest_vertex) {
-      y = to_eigen(points_[vertex_tree_.nearest(q)]);
+      hint.vertex = vertex_tree_.nearest(x, hint.vertex);
+      y = to_eigen(points_[hint.vertex]);
       return;
     }
-    hint.hit = hint.known ? faces_tree_.closest_point_and_primitive(q, hint.hit) : faces_tree_.closest_point_and_primitive(q);
+    const Point q = to_point<Point>(x);
+    hint.hit = hint.known ? internal::closest_point_and_primitive(faces_tree_, q, hint.hit)
+                           : internal::closest_point_and_primitive(faces_tree_, q);
     hint.known = true;
     y = to_eigen(hint.hit.first);
     if (mode == Pairing::nearest_point_and_normal) normal = unit_face_normal(hint.hit.second, tm_, vpm_);
@@ -175,7 +178,7 @@ private:
   const TriangleMesh& tm_;
   VertexPointMap vpm_;
   std::vector<Point> points_;
-  Indexed_point_tree<Point> vertex_tree_;
+  Nearest_point_tree vertex_tree_;
   Face_tree<TriangleMesh, VertexPointMap> faces_tree_;
 };
 

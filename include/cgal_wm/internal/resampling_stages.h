@@ -150,7 +150,7 @@ std::size_t project_unmatched(const std::vector<Point>& po, const std::vector<Po
   fixed.assign(po.size(), 0);
   std::vector<Point> nearest(po.size());
   parallel_for(po.size(), threads, [&](std::size_t i) {
-    if (m.claim[i] == no_vertex) nearest[i] = surface.closest_point(po[i]);
+    if (m.claim[i] == no_vertex) nearest[i] = internal::closest_point_and_primitive(surface, po[i]).first;
   });
   for (std::size_t i = 0; i < po.size(); ++i) {
     if (m.claim[i] != no_vertex) {
@@ -185,7 +185,7 @@ void add_projection_terms(const Eigen::VectorXd& x, const std::vector<std::ptrdi
   parallel_for(slot.size(), threads, [&](std::size_t i) {
     if (slot[i] < 0) return;
     const Eigen::Index s = 3 * slot[i];
-    const auto hit = surface.closest_point_and_primitive(Point(x[s], x[s + 1], x[s + 2]));
+    const auto hit = internal::closest_point_and_primitive(surface, Point(x[s], x[s + 1], x[s + 2]));
     near[i] = to_eigen(hit.first);
     normal[i] = unit_face_normal(hit.second, suspect, vpm);
   });

@@ -333,7 +333,7 @@ Eigen::MatrixXd filtered_gram(const Informed_reference<Kernel>& ref, const Linea
                               const std::vector<char>& present)
 {
   const std::size_t N = ref.vertex_count(), M = ref.record().marked.size();
-  const bool identity = H.family == Linear_filter::identity || H.steps == 0;
+  const bool identity = H.is_identity();
   if (identity && std::find(present.begin(), present.end(), char(0)) == present.end()) {
     const Eigen::Map<const Eigen::MatrixXd> X(ref.responses().data(), Eigen::Index(M), Eigen::Index(N));
     return X * X.transpose();

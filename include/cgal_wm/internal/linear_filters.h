@@ -53,12 +53,15 @@ struct Linear_filter {
   enum Border { ring, outline, fixed };
   Border border = ring; ///< default `ring`
 
+  /// Whether the filter leaves every position where it is: the `identity` family, or no step.
+  bool is_identity() const { return family == identity || steps == 0; }
+
   /// e.g. "identity", "laplacian 0.5 x 15", "taubin 0.5/-0.53 x 30", "cotangent 0.9 x 3",
   /// "taubin 0.5/-0.53 x 30, border along the outline", "laplacian 0.5 x 10, border fixed",
   /// "loop subdivision mask".
   std::string description() const
   {
-    if (family == identity || steps == 0) return "identity";
+    if (is_identity()) return "identity";
     auto num = [](double v) {
       std::string s = std::to_string(v);
       s.erase(s.find_last_not_of('0') + 1);
@@ -386,7 +389,7 @@ template <typename Visit = No_row_visit>
 void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter& f, std::vector<double>& x,
                          std::size_t channels, bool transposed, Filter_workspace& w, const Visit& visit = Visit())
 {
-  if (f.family == Linear_filter::identity || f.steps == 0) return;
+  if (f.is_identity()) return;
   if (f.family == Linear_filter::bilaplacian) {
     if (adj.bilaplacian_scale.size() != adj.size())
       throw Error("cgal_wm: this filter needs the weighted rows of the original");

@@ -10,8 +10,10 @@
 #include <cgal_wm/relaxation.h>
 #include <cgal_wm/watermark.h>
 
+#include <atomic>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 using test::K;
 using test::Mesh;
@@ -832,6 +834,30 @@ TEST_CASE("the informed readings on several threads are the serial ones bit for 
     CHECK(same(cgal_wm::observe_matched(h.ref, a.suspect_points, threaded), base_matched));
     CHECK(same(cgal_wm::observe_on_surface(h.ref, a.suspect_points, threaded), base_surface));
   }
+  // the three readings as tasks sharing the threads (what the detector runs): with one thread,
+  // with two, with more threads than tasks (the surface reading takes the spare ones), and with
+  // no family to search
+  for (unsigned threads : {1u, 2u, 16u}) {
+    threaded.threads = threads;
+    INFO(threads << " threads for the readings' tasks");
+    const auto r = cgal_wm::internal::observe_readings(h.ref, a.positions, &a.missing, a.suspect_points, threaded);
+    CHECK(same(r.resampled, base_resampled));
+    CHECK(same(r.matched, base_matched));
+    CHECK(same(r.on_surface, base_surface));
+  }
+  cgal_wm::Informed_detection_options no_family;
+  no_family.laplacian_lambdas.clear();
+  no_family.fixed_border_lambdas.clear();
+  no_family.taubin = false;
+  no_family.cotangent_lambdas.clear();
+  no_family.bilaplacian = false;
+  REQUIRE(cgal_wm::internal::filter_family(no_family).empty());
+  no_family.threads = 2;
+  const auto r0 = cgal_wm::internal::observe_readings(h.ref, a.positions, &a.missing, a.suspect_points, no_family);
+  no_family.threads = 1;
+  CHECK(same(r0.resampled, cgal_wm::observe_informed(h.ref, a.positions, &a.missing, no_family)));
+  CHECK(r0.resampled.filter.family == F::identity);
+  CHECK(same(r0.on_surface, base_surface));
   // and through the detector
   cgal_wm::Watermark_detector<K> det(h.e, marked.record);
   Mesh sub = with_positions(m, marked.positions);
@@ -865,6 +891,30 @@ TEST_CASE("the informed readings on several threads are the serial ones bit for 
     // the readings need it, on all the threads
     CHECK(same_decision(fresh().detect_copy(same_connectivity, "owner"), s1));
   }
+}
+
+TEST_CASE("parallel tasks: each runs once, whatever the threads, and the first error in task order is rethrown",
+          "[informed][threads]")
+{
+  for (unsigned threads : {1u, 2u, 5u, 40u}) {
+    INFO(threads << " threads");
+    std::vector<std::atomic<int>> runs(23);
+    cgal_wm::internal::parallel_tasks(runs.size(), threads, [&](std::size_t i) { ++runs[i]; });
+    for (const auto& r : runs) CHECK(r.load() == 1);
+    std::vector<std::atomic<int>> tried(9);
+    try {
+      cgal_wm::internal::parallel_tasks(tried.size(), threads, [&](std::size_t i) {
+        ++tried[i];
+        if (i == 3 || i == 6) throw std::runtime_error("task " + std::to_string(i));
+      });
+      FAIL("no exception");
+    } catch (const std::runtime_error& e) {
+      CHECK(std::string(e.what()) == "task 3");
+    }
+    // a failing task does not stop the others
+    for (const auto& r : tried) CHECK(r.load() == 1);
+  }
+  cgal_wm::internal::parallel_tasks(0, 4, [](std::size_t) { FAIL("a task of none"); });
 }
 
 TEST_CASE("a detector sharing a closed-loop embedder reads its responses, the same numbers", "[informed][embedder]")

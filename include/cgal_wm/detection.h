@@ -323,23 +323,17 @@ private:
     o.threads = extraction_threads_;
     o.adapt_to_noise = noise_adaptive_weights_;
     const Informed_reference<Kernel>& ref = informed_reference(extraction_threads_);
-    // The readings are independent and none depends on its thread count: with two threads or
-    // more, the resampled positions are read on one part of them while the vertex and surface
-    // readings run on the rest.
+    // The readings are independent and none depends on its thread count: their tasks share
+    // the threads (internal::observe_readings()).
     Informed_observation obs, matched, on_surface;
-    Informed_detection_options first = o, second = o;
-    const bool split = surface && o.threads > 1;
-    if (split) {
-      first.threads = o.threads - o.threads / 2;
-      second.threads = o.threads / 2;
+    if (surface) {
+      auto r = internal::observe_readings(ref, suspect, missing, *surface, o);
+      obs = std::move(r.resampled);
+      matched = std::move(r.matched);
+      on_surface = std::move(r.on_surface);
+    } else {
+      obs = observe_informed(ref, suspect, missing, o);
     }
-    internal::parallel_for(split ? 2 : 1, split ? 2 : 1, [&](std::size_t part) {
-      if (part == 0) obs = observe_informed(ref, suspect, missing, first);
-      if (surface && (part == 1 || !split)) {
-        matched = observe_matched(ref, *surface, second);
-        on_surface = observe_on_surface(ref, *surface, second);
-      }
-    });
     // the vertex reading replaces the resampled one when it explains the copy better
     if (surface && 10 * matched.present >= 9 * ref.vertex_count() && matched.residual_rms < obs.residual_rms)
       obs = std::move(matched);

@@ -55,6 +55,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -519,6 +520,34 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
 
 } // namespace internal
 
+namespace internal {
+
+// Positions in the original's vertex order as x y z per vertex, and which vertices are
+// present: not flagged in `missing` (optional, one flag per vertex) and finite.
+struct Suspect_channels {
+  std::vector<double> S;
+  std::vector<char> present;
+};
+
+template <typename Kernel>
+Suspect_channels suspect_channels(const Informed_reference<Kernel>& ref, const std::vector<typename Kernel::Point_3>& suspect,
+                                  const std::vector<char>* missing)
+{
+  const std::size_t N = ref.vertex_count();
+  if (suspect.size() != N || (missing && missing->size() != N))
+    throw Mismatch_error("cgal_wm: the suspect has " + std::to_string(suspect.size()) + " positions (and " +
+                         std::to_string(missing ? missing->size() : N) + " missing flags) for " + std::to_string(N) +
+                         " original vertices; resample it onto the original first");
+  Suspect_channels in{std::vector<double>(3 * N), std::vector<char>(N, 1)};
+  for (std::size_t i = 0; i < N; ++i) {
+    for (int c = 0; c < 3; ++c) in.S[3 * i + c] = CGAL::to_double(suspect[i][c]);
+    if ((missing && (*missing)[i]) || !std::isfinite(in.S[3 * i] + in.S[3 * i + 1] + in.S[3 * i + 2])) in.present[i] = 0;
+  }
+  return in;
+}
+
+} // namespace internal
+
 /// \ingroup cgal_wm_informed
 /// Reads the observation of the file documentation from positions in the original's
 /// connectivity and vertex order (registered and resampled if need be). A vertex flagged in
@@ -539,21 +568,11 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
                                       const std::vector<char>* missing = nullptr,
                                       const Informed_detection_options& o = Informed_detection_options())
 {
-  const std::size_t N = ref.vertex_count();
-  if (suspect.size() != N || (missing && missing->size() != N))
-    throw Mismatch_error("cgal_wm: the suspect has " + std::to_string(suspect.size()) + " positions (and " +
-                         std::to_string(missing ? missing->size() : N) + " missing flags) for " + std::to_string(N) +
-                         " original vertices; resample it onto the original first");
-  std::vector<double> S(3 * N);
-  std::vector<char> present(N, 1);
-  for (std::size_t i = 0; i < N; ++i) {
-    for (int c = 0; c < 3; ++c) S[3 * i + c] = CGAL::to_double(suspect[i][c]);
-    if ((missing && (*missing)[i]) || !std::isfinite(S[3 * i] + S[3 * i + 1] + S[3 * i + 2])) present[i] = 0;
-  }
-  const internal::Filter_fit fit = internal::choose_filter(ref.adjacency(), ref.original(), S, present,
+  const auto in = internal::suspect_channels(ref, suspect, missing);
+  const internal::Filter_fit fit = internal::choose_filter(ref.adjacency(), ref.original(), in.S, in.present,
                                                            internal::filter_family(o, ref.adjacency().has_border), o.max_steps,
                                                            o.similarity, o.threads);
-  return internal::observe_fitted(ref, S, present, fit, o.adapt_to_noise);
+  return internal::observe_fitted(ref, in.S, in.present, fit, o.adapt_to_noise);
 }
 
 namespace internal {
@@ -813,6 +832,51 @@ Informed_observation observe_matched(const Informed_reference<Kernel>& ref,
   auto [g, cost] = internal::fit_frame(LO, S, present, o.similarity);
   return internal::observe_fitted(ref, S, present, internal::Filter_fit{out.filter, g, cost}, o.adapt_to_noise);
 }
+
+namespace internal {
+
+// The three readings of a resampled suspect: observe_informed() of its positions `suspect`,
+// and observe_matched() and observe_on_surface() of its own `points`.
+struct Informed_readings {
+  Informed_observation resampled, matched, on_surface;
+};
+
+// The three readings on `o.threads` threads. Their work is cut into serial tasks, given
+// longest first: the surface reading, the filter search's families (the costliest,
+// bi-Laplacian and cotangent, first) and the vertex reading. The thread that ends the last
+// family reads the resampled positions with the filter found. The surface reading also takes
+// the threads that no task would use. No reading depends on the threads or on the order the
+// tasks run in: the observations are those of the three calls one after the other.
+template <typename Kernel>
+Informed_readings observe_readings(const Informed_reference<Kernel>& ref,
+                                   const std::vector<typename Kernel::Point_3>& suspect, const std::vector<char>* missing,
+                                   const std::vector<typename Kernel::Point_3>& points, const Informed_detection_options& o)
+{
+  const Suspect_channels in = suspect_channels(ref, suspect, missing);
+  const std::vector<Linear_filter> families = filter_family(o, ref.adjacency().has_border);
+  Filter_search search(ref.adjacency(), ref.original(), in.S, in.present, families, o.max_steps, o.similarity);
+  const std::size_t F = search.size(), tasks = F + 2;
+  Informed_detection_options one = o, wide = o;
+  one.threads = 1;
+  wide.threads = o.threads > tasks ? unsigned(o.threads - tasks + 1) : 1u;
+  Informed_readings r;
+  std::atomic<std::size_t> families_left(F);
+  parallel_tasks(tasks, o.threads, [&](std::size_t t) {
+    if (t == 0) {
+      r.on_surface = observe_on_surface(ref, points, wide);
+    } else if (t == tasks - 1) {
+      r.matched = observe_matched(ref, points, one);
+    } else {
+      search.run(F - t);
+      if (families_left.fetch_sub(1, std::memory_order_acq_rel) == 1)
+        r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise);
+    }
+  });
+  if (F == 0) r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise);
+  return r;
+}
+
+} // namespace internal
 
 /// \ingroup cgal_wm_informed
 /// The decision on an observation for `key`: T, its conservative p-value, the soft values and,

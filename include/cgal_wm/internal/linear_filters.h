@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -588,46 +589,84 @@ inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, con
   return fit_frame(X, S, present, similarity, present_mean(S, present), present_mean_difference(X, S, present));
 }
 
-// The fit of least cost among the identity and 1 to `max_steps` steps of each of `families`
-// (each given with `steps` 1). Cost: |families| x max_steps filter steps on 3 channels and as
-// many similarity fits, whose moments each step gathers as it writes the rows (the same sums,
-// in the same order, as a pass of its own).
-inline Filter_fit choose_filter(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
-                                const std::vector<char>& present, const std::vector<Linear_filter>& families,
-                                unsigned max_steps, bool similarity, unsigned threads = 1)
-{
-  // one centre for every fit, and as shift the mean difference of the step before: a
-  // smoothing step barely moves the mean
-  const Eigen::Vector3d centre = present_mean(S, present), shift0 = present_mean_difference(O, S, present);
-  auto [g0, c0] = fit_frame(O, S, present, similarity, centre, shift0);
-  // Each family on its own (on `threads` threads): its first step of least cost. Taken in
-  // family order, a family replaces the best so far only when strictly cheaper, so the choice
-  // is the first minimum of the serial search over every step of every family.
-  // Each step's fit takes its moments from the rows as the step writes them.
-  std::vector<Filter_fit> per_family(families.size());
-  parallel_for(families.size(), threads, [&](std::size_t i) {
-    const Linear_filter& f = families[i];
-    Filter_fit& best = per_family[i];
+// The search for the fit of least cost among the identity and 1 to `max_steps` steps of
+// each of `families` (each given with `steps` 1), cut into one task per family so that a
+// caller may run the families beside other work: run(i) searches family i and writes only
+// its own result, so the families may run in any order and on any threads; result(), once
+// every family has run, takes them in family order, a family replacing the best so far only
+// when strictly cheaper: the first minimum of the serial search over every step of every
+// family. Cost of a family: max_steps filter steps on 3 channels and as many similarity fits,
+// whose moments each step gathers as it writes the rows (the same sums, in the same order, as
+// a pass of its own). The search keeps references to its arguments.
+class Filter_search {
+public:
+  Filter_search(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
+                const std::vector<char>& present, const std::vector<Linear_filter>& families, unsigned max_steps,
+                bool similarity)
+      : adj_(adj), O_(O), S_(S), present_(present), families_(families), max_steps_(max_steps),
+        similarity_(similarity), per_family_(families.size())
+  {
+    // one centre for every fit, and as shift the mean difference of the step before: a
+    // smoothing step barely moves the mean
+    centre_ = present_mean(S, present);
+    shift0_ = present_mean_difference(O, S, present);
+    std::tie(identity_.similarity, identity_.cost) = fit_frame(O, S, present, similarity, centre_, shift0_);
+  }
+
+  std::size_t size() const { return families_.size(); }
+
+  // The first step of least cost of family i.
+  void run(std::size_t i)
+  {
+    const Linear_filter& f = families_[i];
+    Filter_fit& best = per_family_[i];
     best.cost = std::numeric_limits<double>::infinity();
-    std::vector<double> X = O;
+    std::vector<double> X = O_;
     Filter_workspace work;
-    Eigen::Vector3d shift = shift0;
-    for (unsigned k = 1; k <= max_steps; ++k) {
-      Frame_moment_sums sums(centre, shift);
-      apply_linear_filter(adj, f, X, 3, false, work, [&](std::size_t v, const double* row) {
-        if (present[v]) sums.add(row, &S[3 * v]);
+    Eigen::Vector3d shift = shift0_;
+    for (unsigned k = 1; k <= max_steps_; ++k) {
+      Frame_moment_sums sums(centre_, shift);
+      apply_linear_filter(adj_, f, X, 3, false, work, [&](std::size_t v, const double* row) {
+        if (present_[v]) sums.add(row, &S_[3 * v]);
       }); // one more step
-      auto [g, c] = fit_frame(sums.moments(), similarity, centre, shift, &shift);
+      auto [g, c] = fit_frame(sums.moments(), similarity_, centre_, shift, &shift);
       if (c < best.cost) {
         best = {f, g, c};
         best.filter.steps = k;
       }
     }
-  });
-  Filter_fit best{Linear_filter(), g0, c0};
-  for (const Filter_fit& f : per_family)
-    if (f.cost < best.cost) best = f;
-  return best;
+  }
+
+  // The fit chosen; every family must have run.
+  Filter_fit result() const
+  {
+    Filter_fit best = identity_;
+    for (const Filter_fit& f : per_family_)
+      if (f.cost < best.cost) best = f;
+    return best;
+  }
+
+private:
+  const Vertex_adjacency& adj_;
+  const std::vector<double>& O_;
+  const std::vector<double>& S_;
+  const std::vector<char>& present_;
+  const std::vector<Linear_filter>& families_;
+  unsigned max_steps_;
+  bool similarity_;
+  Eigen::Vector3d centre_, shift0_;
+  Filter_fit identity_;
+  std::vector<Filter_fit> per_family_;
+};
+
+// The fit of Filter_search, its families searched on `threads` threads.
+inline Filter_fit choose_filter(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
+                                const std::vector<char>& present, const std::vector<Linear_filter>& families,
+                                unsigned max_steps, bool similarity, unsigned threads = 1)
+{
+  Filter_search search(adj, O, S, present, families, max_steps, similarity);
+  parallel_for(search.size(), threads, [&](std::size_t i) { search.run(i); });
+  return search.result();
 }
 
 } // namespace internal

@@ -4,8 +4,12 @@
 #include "test_util.h"
 
 #include <cgal_wm/level_selection.h>
+#include <cgal_wm/pyramid_levels.h>
 
+#include <algorithm>
+#include <cmath>
 #include <set>
+#include <vector>
 
 using test::K;
 using test::Mesh;
@@ -32,6 +36,45 @@ TEST_CASE("the level ladder runs from N/4 down by 0.8 to N/64, at least 16 verti
   CHECK(f.pyramid_vertices == 500);
   CHECK_THROWS_AS(cgal_wm::watermark_level_ladder(6400, 6400), cgal_wm::Invalid_mesh_error);
   CHECK_THROWS_AS(cgal_wm::watermark_level_ladder(6400, 3), cgal_wm::Invalid_mesh_error);
+}
+
+TEST_CASE("a level's rings and shortest edges are those of its level mesh", "[level_selection]")
+{
+  for (const std::string name : {"head", "elephant"}) {
+    const Mesh m = test::load(name);
+    const auto pyr = cgal_wm::build_pyramid(m, 200);
+    for (std::size_t n : {std::size_t(200), std::size_t(600), std::size_t(m.number_of_vertices())}) {
+      INFO(name << " level " << n);
+      const cgal_wm::Watermark_level<K> level(pyr, n);
+      // the level mesh, built apart: its vertex i is fine vertex ids[i]
+      Mesh lm;
+      const auto ids = cgal_wm::extract_level_mesh(pyr, pyr.analyze(pyr.original_positions(), n), lm);
+      std::vector<char> present(pyr.fine_vertex_count(), 0);
+      std::size_t mismatched = 0, edges = 0;
+      for (auto v : vertices(lm)) {
+        const auto fv = ids[v.idx()];
+        present[fv] = 1;
+        std::vector<cgal_wm::internal::Index> ring;
+        double shortest = std::numeric_limits<double>::infinity();
+        for (auto u : CGAL::vertices_around_target(lm.halfedge(v), lm)) {
+          ring.push_back(cgal_wm::internal::Index(ids[u.idx()]));
+          shortest = std::min(shortest, std::sqrt(CGAL::squared_distance(lm.point(v), lm.point(u))));
+        }
+        std::sort(ring.begin(), ring.end());
+        const auto r = level.ring(cgal_wm::internal::Index(fv));
+        edges += r.size();
+        if (!std::equal(r.begin(), r.end(), ring.begin(), ring.end())) ++mismatched;
+        CHECK(level.min_edge(cgal_wm::internal::Index(fv)) == shortest);
+      }
+      CHECK(mismatched == 0);
+      CHECK(edges == 2 * lm.number_of_edges());
+      for (std::size_t v = 0; v < present.size(); ++v)
+        if (!present[v]) {
+          CHECK(level.ring(cgal_wm::internal::Index(v)).empty());
+          CHECK(level.row(cgal_wm::internal::Index(v)) == -1);
+        }
+    }
+  }
 }
 
 TEST_CASE("marked vertices pass the threshold, are never neighbours and follow the key", "[level_selection]")

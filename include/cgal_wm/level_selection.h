@@ -84,18 +84,26 @@ public:
   // levels of one search share).
   Watermark_level(const Mesh_pyramid<Kernel>& pyramid, std::size_t n, std::vector<std::vector<Index>> rings)
       : pyramid_(&pyramid), n_(n), coarse_(pyramid.replay(pyramid.original_positions(), n)),
-        present_(pyramid.vertices_at(n)), ring_(std::move(rings))
+        present_(pyramid.vertices_at(n))
   {
     const std::size_t N = pyramid.fine_vertex_count();
-    CGAL_precondition(ring_.size() == N);
-    min_edge_.assign(N, 0.);
-    row_.assign(N, -1);
+    CGAL_precondition(rings.size() == N);
+    min_edge_.assign(present_.size(), 0.);
+    row_.assign(N, absent);
+    // the rings of the present vertices only, one after the other in present() order
+    std::size_t entries = 0;
+    for (const Index v : present_) entries += rings[v].size();
+    ring_vertex_.reserve(entries);
+    ring_begin_.reserve(present_.size() + 1);
+    ring_begin_.push_back(0);
     for (std::size_t i = 0; i < present_.size(); ++i) {
       const Index v = present_[i];
-      row_[v] = std::ptrdiff_t(i);
+      row_[v] = Index(i);
       double lm = std::numeric_limits<double>::infinity();
-      for (Index u : ring_[v]) lm = std::min(lm, std::sqrt(CGAL::to_double(CGAL::squared_distance(coarse_[v], coarse_[u]))));
-      min_edge_[v] = std::isfinite(lm) ? lm : 0.;
+      for (Index u : rings[v]) lm = std::min(lm, std::sqrt(CGAL::to_double(CGAL::squared_distance(coarse_[v], coarse_[u]))));
+      min_edge_[i] = std::isfinite(lm) ? lm : 0.;
+      ring_vertex_.insert(ring_vertex_.end(), rings[v].begin(), rings[v].end());
+      ring_begin_.push_back(ring_vertex_.size());
     }
   }
   /// \endcond
@@ -108,12 +116,40 @@ public:
   const std::vector<Point_3>& coarse_positions() const { return coarse_; }
   /// The vertices present on the level, in the order of the level mesh.
   const std::vector<Index>& present() const { return present_; }
-  /// The 1-ring of `v` on the level mesh, in increasing index order (empty for a vertex not present).
-  const std::vector<Index>& ring(Index v) const { return ring_[v]; }
+  /// A 1-ring: a range of vertex indices (`begin()`, `end()`, `size()`, `empty()`,
+  /// `operator[]`), valid as long as the level.
+  class Ring {
+  public:
+    Ring() = default;
+    Ring(const Index* first, const Index* last) : first_(first), last_(last) {}
+    const Index* begin() const { return first_; }
+    const Index* end() const { return last_; }
+    std::size_t size() const { return std::size_t(last_ - first_); }
+    bool empty() const { return first_ == last_; }
+    Index operator[](std::size_t i) const { return first_[i]; }
+
+  private:
+    const Index* first_ = nullptr;
+    const Index* last_ = nullptr;
+  };
+  /// The 1-ring of `v` on the level mesh, in increasing index order (empty for a vertex not
+  /// present). The rings of the present vertices are stored one after the other, so a level
+  /// holds no per-vertex container.
+  Ring ring(Index v) const
+  {
+    const std::ptrdiff_t r = row(v);
+    if (r < 0) return Ring();
+    const Index* base = ring_vertex_.data();
+    return Ring(base + ring_begin_[std::size_t(r)], base + ring_begin_[std::size_t(r) + 1]);
+  }
   /// The length of the shortest level edge at `v` (0 for a vertex not present).
-  double min_edge(Index v) const { return min_edge_[v]; }
+  double min_edge(Index v) const
+  {
+    const std::ptrdiff_t r = row(v);
+    return r < 0 ? 0. : min_edge_[std::size_t(r)];
+  }
   /// The position of `v` in `present()`, or -1.
-  std::ptrdiff_t row(Index v) const { return row_[v]; }
+  std::ptrdiff_t row(Index v) const { return row_[v] == absent ? -1 : std::ptrdiff_t(row_[v]); }
 
   /// The original's analysis down to this level, with details; computed on first use, once.
   const Pyramid_analysis<Kernel>& analysis() const
@@ -127,9 +163,11 @@ private:
   std::size_t n_;
   std::vector<Point_3> coarse_;
   std::vector<Index> present_;
-  std::vector<std::vector<Index>> ring_;
-  std::vector<double> min_edge_;
-  std::vector<std::ptrdiff_t> row_;
+  std::vector<std::size_t> ring_begin_; // present vertex i's ring: [ring_begin_[i], ring_begin_[i + 1])
+  std::vector<Index> ring_vertex_;
+  std::vector<double> min_edge_; // per present vertex, in present() order
+  static constexpr Index absent = std::numeric_limits<Index>::max();
+  std::vector<Index> row_; // position in present(), or `absent`
   mutable std::once_flag analysis_once_;
   mutable Pyramid_analysis<Kernel> analysis_;
 };

@@ -589,6 +589,31 @@ inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, con
   return fit_frame(X, S, present, similarity, present_mean(S, present), present_mean_difference(X, S, present));
 }
 
+// The first of 1 to `max_steps` steps of filter `f` whose fit (about `centre`, the shift
+// starting at `shift0`) costs least; infinite cost if none is finite.
+inline Filter_fit search_family(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
+                                const std::vector<char>& present, const Linear_filter& f, unsigned max_steps,
+                                bool similarity, const Eigen::Vector3d& centre, const Eigen::Vector3d& shift0)
+{
+  Filter_fit best;
+  best.cost = std::numeric_limits<double>::infinity();
+  std::vector<double> X = O;
+  Filter_workspace work;
+  Eigen::Vector3d shift = shift0;
+  for (unsigned k = 1; k <= max_steps; ++k) {
+    Frame_moment_sums sums(centre, shift);
+    apply_linear_filter(adj, f, X, 3, false, work, [&](std::size_t v, const double* row) {
+      if (present[v]) sums.add(row, &S[3 * v]);
+    }); // one more step
+    auto [g, c] = fit_frame(sums.moments(), similarity, centre, shift, &shift);
+    if (c < best.cost) {
+      best = {f, g, c};
+      best.filter.steps = k;
+    }
+  }
+  return best;
+}
+
 // The search for the fit of least cost among the identity and 1 to `max_steps` steps of
 // each of `families` (each given with `steps` 1), cut into one task per family so that a
 // caller may run the families beside other work: run(i) searches family i and writes only
@@ -618,23 +643,7 @@ public:
   // The first step of least cost of family i.
   void run(std::size_t i)
   {
-    const Linear_filter& f = families_[i];
-    Filter_fit& best = per_family_[i];
-    best.cost = std::numeric_limits<double>::infinity();
-    std::vector<double> X = O_;
-    Filter_workspace work;
-    Eigen::Vector3d shift = shift0_;
-    for (unsigned k = 1; k <= max_steps_; ++k) {
-      Frame_moment_sums sums(centre_, shift);
-      apply_linear_filter(adj_, f, X, 3, false, work, [&](std::size_t v, const double* row) {
-        if (present_[v]) sums.add(row, &S_[3 * v]);
-      }); // one more step
-      auto [g, c] = fit_frame(sums.moments(), similarity_, centre_, shift, &shift);
-      if (c < best.cost) {
-        best = {f, g, c};
-        best.filter.steps = k;
-      }
-    }
+    per_family_[i] = search_family(adj_, O_, S_, present_, families_[i], max_steps_, similarity_, centre_, shift0_);
   }
 
   // The fit chosen; every family must have run.

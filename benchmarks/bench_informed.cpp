@@ -7,7 +7,8 @@
 // "key 0" .. "key K-1" (default 2), each carrying TEXT (default "ACME") when it fits, else
 // random bits. Attacks: uniform noise of 0.45% of the largest side and of 0.5% of the mean
 // centroid distance, uniform Laplacian 0.03 x 50 and 0.5 x 15, Taubin 0.5/-0.53 x 10 and x 30,
-// 15 relaxation sweeps (outside the detector's filter family), 8- and 7-bit quantization.
+// 15 relaxation sweeps (in the filter family only roughly: relax_mesh() recomputes its weights
+// every sweep), 8- and 7-bit quantization.
 // Prints one JSON object: per key and attack the sign test's correlation and p-value, the
 // informed T, z = T / sqrt(sum y^2), p-value and chosen filter, whether each read the message,
 // the informed z, p and message with the decorrelating weights (`adapt_to_noise` off),

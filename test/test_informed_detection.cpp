@@ -105,13 +105,19 @@ cgal_wm::Embedding_options budget_options()
   return opt;
 }
 
-// head marked for "owner" at budget_options(), its informed reference, and the alignment of
-// an attacked copy of other connectivity (which must be resampled).
-struct Marked_head {
-  Mesh m = test::load("head");
+// A shared mesh marked for "owner" at budget_options(), and its informed reference.
+struct Marked_at_budget {
+  explicit Marked_at_budget(const std::string& name) : m(test::load(name)) {}
+  Mesh m;
   cgal_wm::Watermark_embedder<K> e{m, budget_options()};
   cgal_wm::Embedding_result<K> marked = e.embed("owner");
   cgal_wm::Informed_reference<K> ref{e.pyramid(), marked.record};
+};
+
+// head so marked, and the alignment of an attacked copy of other connectivity (which must be
+// resampled).
+struct Marked_head : Marked_at_budget {
+  Marked_head() : Marked_at_budget("head") {}
   double diagonal = marked.record.diagonal;
 
   // `copy` after `attack`, aligned onto the original
@@ -269,7 +275,12 @@ TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of th
                                                                 cgal_wm::Linear_filter::outline},
                                          cgal_wm::Linear_filter{cgal_wm::Linear_filter::laplacian, 0.5, 0., 4,
                                                                 cgal_wm::Linear_filter::fixed},
-                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::bilaplacian, 0.25, 0., 3}}) {
+                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::bilaplacian, 0.25, 0., 3},
+                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::relaxation, 0.5, 0., 4},
+                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::relaxation, 0.5, 0., 4,
+                                                                cgal_wm::Linear_filter::ring, 2.},
+                                         cgal_wm::Linear_filter{cgal_wm::Linear_filter::laplacian, 0.3, 0., 2,
+                                                                cgal_wm::Linear_filter::ring, -0.5}}) {
     auto hx = x, hty = y;
     cgal_wm::internal::apply_linear_filter(adj, f, hx, 1);
     cgal_wm::internal::apply_linear_filter(adj, f, hty, 1, true);
@@ -327,6 +338,16 @@ TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of th
   const auto bilaplacian = filtered(e.pyramid(), positions_of(m), {cgal_wm::Linear_filter::bilaplacian, 0.25, 0., 10});
   CHECK(test::max_distance(bilaplacian, positions_of(c1)) < 1e-12 * test::diagonal(m));
   CHECK(test::max_distance(bilaplacian, positions_of(m)) > 1e-4 * test::diagonal(m));
+  // one relaxation step is one step of relaxation_filter(), filtering and enhancement (the
+  // attack recomputes the weights before every further step; the filter keeps the original's)
+  for (const double factor : {0., 2.}) {
+    Mesh relaxed = m;
+    cgal_wm::relaxation_filter(relaxed, 1, factor);
+    const auto member = filtered(e.pyramid(), positions_of(m),
+                                 {cgal_wm::Linear_filter::relaxation, 0.5, 0., 1, cgal_wm::Linear_filter::ring, factor});
+    CHECK(test::max_distance(member, positions_of(relaxed)) < 1e-12 * test::diagonal(m));
+    CHECK(test::max_distance(member, positions_of(m)) > 1e-4 * test::diagonal(m));
+  }
   // the detector finds the attacker's filter when it is in the family
   const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
   auto obs = cgal_wm::observe_informed(ref, positions_of(smooth));
@@ -340,6 +361,30 @@ TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of th
   CHECK(obs.filter.description() == "taubin 0.5/-0.53 x 30");
   INFO("residual " << obs.residual_rms);
   CHECK(obs.residual_rms < 1e-12);
+  for (const double factor : {0., 2.}) { // the paper's single-resolution attacks, 15 steps
+    const auto relaxed = filtered(e.pyramid(), positions_of(m),
+                                  {cgal_wm::Linear_filter::relaxation, 0.5, 0., 15, cgal_wm::Linear_filter::ring, factor});
+    obs = cgal_wm::observe_informed(ref, relaxed);
+    CHECK(obs.filter.description() == (factor == 0. ? "relaxation 0.5 x 15" : "relaxation 0.5 x 15, details x 2"));
+    CHECK(obs.residual_rms < 1e-12);
+    // members that differ in their detail factor only are searched as one task, from one run
+    // of steps: each member's fit is the one of a search of its own, bit for bit
+    using F = cgal_wm::Linear_filter;
+    const std::vector<F> both = {F{F::relaxation, 0.5, 0., 1}, F{F::relaxation, 0.5, 0., 1, F::ring, 2.}};
+    std::vector<double> S, O = ref.original();
+    for (const auto& q : relaxed) S.insert(S.end(), {q.x(), q.y(), q.z()});
+    const std::vector<char> present(relaxed.size(), 1);
+    cgal_wm::internal::Filter_search together(ref.adjacency(), O, S, present, both, 20, true);
+    CHECK(together.size() == 1);
+    together.run(0);
+    const auto fit = together.result();
+    const std::vector<F> alone_family = {both[factor == 0. ? 0 : 1]};
+    const auto alone = cgal_wm::internal::choose_filter(ref.adjacency(), O, S, present, alone_family, 20, true);
+    CHECK(fit.filter.description() == alone.filter.description());
+    CHECK(fit.cost == alone.cost);
+    CHECK(fit.similarity.rotation == alone.similarity.rotation);
+    CHECK(fit.similarity.scale == alone.similarity.scale);
+  }
   CHECK(cgal_wm::observe_informed(ref, marked.positions).filter.description() == "identity");
   // bad input
   CHECK_THROWS_AS(cgal_wm::observe_informed(ref, std::vector<Point>(10)), cgal_wm::Mismatch_error);
@@ -395,7 +440,7 @@ TEST_CASE("informed detection is calibrated on unmarked attacked copies (1,000 k
   Mesh lap = m;
   cgal_wm::laplacian_smooth(lap, 0.5, 15);
   copies.emplace_back("laplacian 0.5 x 15", positions_of(lap));
-  Mesh relaxed = m; // not in the family: the residual is far from white
+  Mesh relaxed = m; // in the family only roughly (the attack recomputes its weights every sweep)
   cgal_wm::relax_mesh(relaxed, CGAL::parameters::number_of_iterations(15));
   copies.emplace_back("15 relaxation sweeps", positions_of(relaxed));
   copies.emplace_back("taubin 10 + noise", filtered(e.pyramid(), positions_of(noisy), {cgal_wm::Linear_filter::taubin, 0.5, -0.53, 10}));
@@ -534,10 +579,8 @@ TEST_CASE("smoothing with other border rules, at a surface RMS of about 1e-4: co
 {
   using F = cgal_wm::Linear_filter;
   for (const std::string name : {"head", "camel"}) { // head has a border, camel none
-    const Mesh m = test::load(name);
-    const cgal_wm::Watermark_embedder<K> e(m, budget_options());
-    const auto marked = e.embed("owner");
-    const cgal_wm::Informed_reference<K> ref(e.pyramid(), marked.record);
+    const Marked_at_budget h(name);
+    const auto& [m, e, marked, ref] = h;
     Mesh cot = with_positions(m, marked.positions), c1 = with_positions(m, marked.positions);
     cgal_wm::cotangent_smooth(cot, 0.9, 3);
     openmesh_c1_smooth(c1, 10);
@@ -570,6 +613,41 @@ TEST_CASE("smoothing with other border rules, at a surface RMS of about 1e-4: co
       CHECK(r.p_value <= 1e-6);
       CHECK(r.p_value <= before.p_value);
       CHECK_FALSE(cgal_wm::detect_informed(ref, p, "someone else").detected);
+    }
+  }
+}
+
+TEST_CASE("the paper's single-resolution filtering and enhancement are read through the relaxation members",
+          "[informed]")
+{
+  // relaxation_filter() recomputes the relaxation weights from the copy before every sweep;
+  // the family keeps the original's. Inside a closed mesh that fits the attack closely; along
+  // a border, whose weights change most, it does not (on head the fit stops at 8 steps), and
+  // the members only raise the evidence there.
+  using F = cgal_wm::Linear_filter;
+  for (const std::string name : {"head", "camel"}) { // head has a border, camel none
+    const Marked_at_budget h(name);
+    const auto& [m, e, marked, ref] = h;
+    cgal_wm::Informed_detection_options without; // the family without the relaxation members
+    without.relaxation_details.clear();
+    for (const double factor : {0., 2.}) {
+      Mesh copy = with_positions(m, marked.positions);
+      cgal_wm::relaxation_filter(copy, 15, factor);
+      const auto r = cgal_wm::detect_informed(ref, positions_of(copy), "owner");
+      const auto before = cgal_wm::detect_informed(ref, positions_of(copy), "owner", nullptr, without);
+      INFO(name << ", detail factor " << factor << ": z " << r.z << " p " << r.p_value << " ("
+                << r.filter.description() << "); without the members z " << before.z << " p " << before.p_value
+                << " (" << before.filter.description() << ")");
+      CHECK(r.filter.family == F::relaxation);
+      CHECK(r.filter.detail == factor);
+      CHECK(r.p_value < before.p_value);
+      CHECK(r.z > before.z);
+      if (name == "camel") {
+        CHECK(r.filter.steps >= 13);
+        CHECK(r.filter.steps <= 17);
+        CHECK(r.p_value <= 1e-6);
+      }
+      CHECK_FALSE(cgal_wm::detect_informed(ref, positions_of(copy), "someone else").detected);
     }
   }
 }
@@ -783,7 +861,8 @@ TEST_CASE("the filtered Gram matrix is that of the whole filtered responses, bit
   std::vector<char> all(N, 1), some(N, 1);
   for (std::size_t v = 0; v < N; v += 7) some[v] = 0;
   for (const F f : {F{}, F{F::laplacian, 0.5, 0., 4}, F{F::taubin, 0.5, -0.53, 3}, F{F::cotangent, 0.9, 0., 2},
-                    F{F::laplacian, 0.5, 0., 3, F::fixed}, F{F::bilaplacian, 0.25, 0., 2}}) {
+                    F{F::laplacian, 0.5, 0., 3, F::fixed}, F{F::bilaplacian, 0.25, 0., 2}, F{F::relaxation, 0.5, 0., 2},
+                    F{F::relaxation, 0.5, 0., 2, F::ring, 2.}}) {
     for (const auto* present : {&all, &some}) {
       INFO(f.description() << (present == &all ? ", all present" : ", some missing"));
       std::vector<double> x = ref.responses();
@@ -851,6 +930,7 @@ TEST_CASE("the informed readings on several threads are the serial ones bit for 
   no_family.taubin = false;
   no_family.cotangent_lambdas.clear();
   no_family.bilaplacian = false;
+  no_family.relaxation_details.clear();
   REQUIRE(cgal_wm::internal::filter_family(no_family).empty());
   no_family.threads = 2;
   const auto r0 = cgal_wm::internal::observe_readings(h.ref, a.positions, &a.missing, a.suspect_points, no_family);

@@ -98,6 +98,17 @@ struct Informed_detection_options {
   /// `bilaplacian_lambda`. Default true.
   bool bilaplacian = true;
   double bilaplacian_lambda = 0.25; ///< default 0.25 (OpenMesh's)
+  /// The default of `relaxation_details`.
+  static constexpr double default_relaxation_details[] = {0., 2.};
+  /// Guskov relaxation steps of factor `relaxation_lambda` (`Linear_filter::relaxation`, the
+  /// pyramid's own smoother, as `relax_mesh()` and the paper's single-resolution attacks apply
+  /// it), tried once with each of these detail factors (`Linear_filter::detail`): 0 the
+  /// filtering, 2 the enhancement that doubles what the steps remove. The members share their
+  /// steps, so they cost about one family together. Default `default_relaxation_details`,
+  /// {0, 2}; empty: none.
+  std::vector<double> relaxation_details =
+      std::vector<double>(std::begin(default_relaxation_details), std::end(default_relaxation_details));
+  double relaxation_lambda = 0.5; ///< default 0.5 (relax_mesh()'s `relaxation_factor`)
   /// Steps tried per family: 1 to `max_steps`. Default 60; 0 keeps the identity only.
   unsigned max_steps = 60;
   /// Fit each filter together with a similarity G (G(H(O)) closest to S), and read the mark
@@ -317,6 +328,8 @@ inline std::vector<Linear_filter> filter_family(const Informed_detection_options
     families.push_back({Linear_filter::taubin, o.taubin_lambda, o.taubin_mu, 1, Linear_filter::outline});
   for (double l : o.cotangent_lambdas) families.push_back({Linear_filter::cotangent, l, 0., 1});
   if (o.bilaplacian) families.push_back({Linear_filter::bilaplacian, o.bilaplacian_lambda, 0., 1});
+  for (double d : o.relaxation_details)
+    families.push_back({Linear_filter::relaxation, o.relaxation_lambda, 0., 1, Linear_filter::ring, d});
   return families;
 }
 
@@ -842,7 +855,7 @@ struct Informed_readings {
 };
 
 // The three readings on `o.threads` threads. Their work is cut into serial tasks, given
-// longest first: the surface reading, the filter search's families (the costliest,
+// longest first: the surface reading, the filter search's tasks (the costliest, relaxation,
 // bi-Laplacian and cotangent, first) and the vertex reading. The thread that ends the last
 // family reads the resampled positions with the filter found. The surface reading also takes
 // the threads that no task would use. No reading depends on the threads or on the order the

@@ -11,8 +11,12 @@
 
 #include <cgal_wm/internal/indexed_mesh.h>
 #include <cgal_wm/internal/parallel.h>
+#include <cgal_wm/internal/relaxation_weights.h>
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/similarity.h>
+
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +24,7 @@
 #include <limits>
 #include <string>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -39,8 +44,12 @@ struct Linear_filter {
   /// observe_matched()); `bilaplacian`: `steps` damped Jacobi steps of the uniform
   /// bi-Laplacian, `x_i <- x_i - lambda ((I - A)^2 x)_i / d_i` with A the mean of the 1-ring
   /// and `d_i = 1 + mean_{j in N(i)} 1 / deg(j)` the diagonal of `(I - A)^2`, the border and
-  /// its 1-ring fixed (OpenMesh's C1 smoothing, whose damping `lambda` is 1/4).
-  enum Family { identity, laplacian, taubin, cotangent, loop, bilaplacian };
+  /// its 1-ring fixed (OpenMesh's C1 smoothing, whose damping `lambda` is 1/4);
+  /// `relaxation`: `steps` steps of Guskov's relaxation operator R (relaxation_weights(), the
+  /// pyramid's smoother), `x_i <- x_i + lambda ((R x)_i - x_i)`, with the weights of the
+  /// original's geometry (the step of `relax_mesh()`, whose `relaxation_factor` is `lambda`;
+  /// the paper's single-resolution filtering is 0.5 x 15).
+  enum Family { identity, laplacian, taubin, cotangent, loop, bilaplacian, relaxation };
   Family family = identity;
   double lambda = 0.;   ///< first (or only) step factor
   double mu = 0.;       ///< Taubin's second, negative, factor
@@ -53,13 +62,17 @@ struct Linear_filter {
   /// (as VCG's Laplacian smoothing, whose border moves half as far as its inside).
   enum Border { ring, outline, fixed };
   Border border = ring; ///< default `ring`
+  /// The member is `detail I + (1 - detail) F`, F the steps above: 0 (default) is F itself,
+  /// 2 keeps F's smooth part and doubles what F removes (the paper's enhancement attacks,
+  /// `relaxation_filter()` with factor 2).
+  double detail = 0.;
 
   /// Whether the filter leaves every position where it is: the `identity` family, or no step.
   bool is_identity() const { return family == identity || steps == 0; }
 
   /// e.g. "identity", "laplacian 0.5 x 15", "taubin 0.5/-0.53 x 30", "cotangent 0.9 x 3",
   /// "taubin 0.5/-0.53 x 30, border along the outline", "laplacian 0.5 x 10, border fixed",
-  /// "loop subdivision mask".
+  /// "loop subdivision mask", "relaxation 0.5 x 15, details x 2".
   std::string description() const
   {
     if (is_identity()) return "identity";
@@ -72,10 +85,15 @@ struct Linear_filter {
     const std::string along = family == cotangent || border == ring ? ""
                               : border == outline                    ? ", border along the outline"
                                                                      : ", border fixed";
-    if (family == taubin) return "taubin " + num(lambda) + "/" + num(mu) + " x " + std::to_string(steps) + along;
-    if (family == loop) return "loop subdivision mask";
-    if (family == bilaplacian) return "bi-laplacian " + num(lambda) + " x " + std::to_string(steps) + ", border ring fixed";
-    return (family == laplacian ? "laplacian " : "cotangent ") + num(lambda) + " x " + std::to_string(steps) + along;
+    const std::string details = detail != 0. ? ", details x " + num(detail) : "";
+    if (family == taubin)
+      return "taubin " + num(lambda) + "/" + num(mu) + " x " + std::to_string(steps) + along + details;
+    if (family == loop) return "loop subdivision mask" + details;
+    if (family == bilaplacian)
+      return "bi-laplacian " + num(lambda) + " x " + std::to_string(steps) + ", border ring fixed" + details;
+    if (family == relaxation) return "relaxation " + num(lambda) + " x " + std::to_string(steps) + details;
+    return (family == laplacian ? "laplacian " : "cotangent ") + num(lambda) + " x " + std::to_string(steps) + along +
+           details;
   }
 };
 
@@ -98,9 +116,19 @@ struct Weighted_rows {
   bool empty() const { return scale.empty(); }
 };
 
+// Sparse rows of a linear operator, compressed: row i is the pairs (col[e], weight[e]) for e
+// in [begin[i], begin[i + 1]).
+struct Sparse_rows {
+  std::vector<std::size_t> begin;
+  std::vector<Index> col;
+  std::vector<double> weight;
+  bool empty() const { return begin.empty(); }
+  std::size_t size() const { return begin.empty() ? 0 : begin.size() - 1; }
+};
+
 // The 1-rings of a triangle mesh given by index triples, as compressed rows: the neighbours
 // of vertex i are nbr[begin[i] .. begin[i + 1]), each once, in increasing order; `cotangent`
-// `outline`, `fixed` and `loop` are empty until set_weighted_rows() fills them.
+// `outline`, `fixed`, `loop` and `relaxation` are empty until set_weighted_rows() fills them.
 struct Vertex_adjacency {
   std::vector<std::size_t> begin;
   std::vector<Index> nbr;
@@ -111,6 +139,10 @@ struct Vertex_adjacency {
   // 1 / d_i of the bi-Laplacian step (Linear_filter::bilaplacian), 0 where it is fixed: a
   // border vertex, a neighbour of one, an isolated vertex
   std::vector<double> bilaplacian_scale;
+  // Guskov's relaxation weights of every vertex (relaxation_weights() with the defaults of
+  // relax_mesh(): geometric weights, the border relaxed along itself); they reach beyond the
+  // 1-ring (one flap vertex across each link edge)
+  Sparse_rows relaxation;
   bool has_border = false; // some vertex lies on a border (set with the rows)
   std::size_t size() const { return begin.empty() ? 0 : begin.size() - 1; }
   std::size_t degree(std::size_t i) const { return begin[i + 1] - begin[i]; }
@@ -205,11 +237,41 @@ inline Weighted_rows weighted_rows(const Vertex_adjacency& adj, const std::vecto
 constexpr double cotangent_border_scale = 0.5;
 constexpr double outline_border_scale = 2. / 3.;
 
+// The relaxation weights (relaxation_weights(), relax_mesh()'s defaults) of every vertex of
+// the triangle mesh `faces` at the positions `xyz` (x y z per vertex); the faces must form an
+// oriented 2-manifold (make_surface_mesh() throws otherwise).
+inline Sparse_rows relaxation_rows(const std::vector<Face_indices>& faces, const std::vector<double>& xyz)
+{
+  using Point = CGAL::Simple_cartesian<double>::Point_3;
+  const std::size_t n = xyz.size() / 3;
+  std::vector<Point> points;
+  points.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) points.emplace_back(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+  const CGAL::Surface_mesh<Point> sm = make_surface_mesh(points, faces);
+  const auto vpm = get(CGAL::vertex_point, sm);
+  Sparse_rows r;
+  r.begin.reserve(n + 1);
+  r.begin.push_back(0);
+  std::vector<std::pair<CGAL::Surface_mesh<Point>::Vertex_index, double>> row;
+  for (std::size_t i = 0; i < n; ++i) {
+    relaxation_weights(CGAL::Surface_mesh<Point>::Vertex_index(CGAL::Surface_mesh<Point>::size_type(i)), sm, vpm,
+                       Relaxation_options(), row);
+    for (const auto& [u, w] : row) {
+      r.col.push_back(Index(std::size_t(u)));
+      r.weight.push_back(w);
+    }
+    r.begin.push_back(r.col.size());
+  }
+  return r;
+}
+
 // Fills the rows of `adj` that the filters need: cotangent weights of `xyz`, uniform with the
-// border along the outline, uniform with the border fixed, Loop's mask.
+// border along the outline, uniform with the border fixed, Loop's mask, and the relaxation
+// weights of `xyz` (which need `faces` to form an oriented 2-manifold).
 inline void set_weighted_rows(Vertex_adjacency& adj, const std::vector<Face_indices>& faces,
                               const std::vector<double>& xyz)
 {
+  adj.relaxation = relaxation_rows(faces, xyz);
   adj.cotangent = weighted_rows(adj, faces, &xyz, cotangent_border_scale);
   adj.outline = weighted_rows(adj, faces, nullptr, outline_border_scale);
   adj.fixed = weighted_rows(adj, faces, nullptr, 0.);
@@ -271,12 +333,24 @@ void weighted_step_channels(const Vertex_adjacency& adj, const Weighted_rows& r,
   x.swap(tmp);
 }
 
+// Calls `kernel(std::integral_constant<std::size_t, C>())` with C = `channels` when it is 3 or
+// 1, else C = 0 (the count read at run time): the filter steps' kernels are compiled for the
+// common channel counts. The arithmetic is the same in each, so is the result.
+template <typename Kernel>
+void with_channels(std::size_t channels, const Kernel& kernel)
+{
+  if (channels == 3) kernel(std::integral_constant<std::size_t, 3>());
+  else if (channels == 1) kernel(std::integral_constant<std::size_t, 1>());
+  else kernel(std::integral_constant<std::size_t, 0>());
+}
+
 template <typename Visit = No_row_visit>
 void weighted_step(const Vertex_adjacency& adj, const Weighted_rows& r, double lambda, std::vector<double>& x,
                    std::size_t channels, bool transposed, std::vector<double>& tmp, const Visit& visit = Visit())
 {
-  if (channels == 3) weighted_step_channels<3>(adj, r, lambda, x, channels, transposed, tmp, visit);
-  else weighted_step_channels<0>(adj, r, lambda, x, channels, transposed, tmp, visit);
+  with_channels(channels, [&](auto c) {
+    weighted_step_channels<decltype(c)::value>(adj, r, lambda, x, channels, transposed, tmp, visit);
+  });
 }
 
 // umbrella_step() on `C` channels (0: `channels` at run time, else C == channels).
@@ -344,9 +418,9 @@ template <typename Visit = No_row_visit>
 void umbrella_step(const Vertex_adjacency& adj, double lambda, std::vector<double>& x, std::size_t channels,
                    bool transposed, std::vector<double>& tmp, const Visit& visit = Visit())
 {
-  if (channels == 3) umbrella_step_channels<3>(adj, lambda, x, channels, transposed, tmp, visit);
-  else if (channels == 1) umbrella_step_channels<1>(adj, lambda, x, channels, transposed, tmp, visit);
-  else umbrella_step_channels<0>(adj, lambda, x, channels, transposed, tmp, visit);
+  with_channels(channels, [&](auto c) {
+    umbrella_step_channels<decltype(c)::value>(adj, lambda, x, channels, transposed, tmp, visit);
+  });
 }
 
 // One bi-Laplacian step (Linear_filter::bilaplacian) x <- x - lambda P (I - A)^2 x, P the
@@ -375,22 +449,88 @@ void bilaplacian_step(const Vertex_adjacency& adj, double lambda, std::vector<do
   }
 }
 
+// One relaxation step (Linear_filter::relaxation) x <- (1 - lambda) x + lambda R x with the
+// rows `r`, or with `transposed` its transpose x <- (1 - lambda) x + lambda R^T x (scattered
+// along the rows, then visited in vertex order). `tmp` is scratch, `visit` sees the new rows.
+template <std::size_t C, typename Visit>
+void relaxation_step_channels(const Sparse_rows& r, double lambda, std::vector<double>& x, std::size_t channels,
+                              bool transposed, std::vector<double>& tmp, const Visit& visit)
+{ // C channels (0: `channels` at run time, else C == channels)
+  const std::size_t n = r.size(), k = C ? C : channels;
+  const double keep = 1. - lambda;
+  tmp.resize(x.size());
+  if (!transposed) {
+    for (std::size_t i = 0; i < n; ++i) {
+      double* out = &tmp[i * k];
+      const double* own = &x[i * k];
+      for (std::size_t c = 0; c < k; ++c) out[c] = keep * own[c];
+      for (std::size_t e = r.begin[i]; e < r.begin[i + 1]; ++e) {
+        const double w = lambda * r.weight[e];
+        const double* in = &x[std::size_t(r.col[e]) * k];
+        for (std::size_t c = 0; c < k; ++c) out[c] += w * in[c];
+      }
+      visit(i, out);
+    }
+  } else {
+    for (std::size_t m = 0; m < x.size(); ++m) tmp[m] = keep * x[m];
+    for (std::size_t i = 0; i < n; ++i) {
+      const double* own = &x[i * k];
+      for (std::size_t e = r.begin[i]; e < r.begin[i + 1]; ++e) {
+        const double w = lambda * r.weight[e];
+        double* out = &tmp[std::size_t(r.col[e]) * k];
+        for (std::size_t c = 0; c < k; ++c) out[c] += w * own[c];
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) visit(i, &tmp[i * k]);
+  }
+  x.swap(tmp);
+}
+
+template <typename Visit = No_row_visit>
+void relaxation_step(const Sparse_rows& r, double lambda, std::vector<double>& x, std::size_t channels,
+                     bool transposed, std::vector<double>& tmp, const Visit& visit = Visit())
+{
+  with_channels(channels, [&](auto c) {
+    relaxation_step_channels<decltype(c)::value>(r, lambda, x, channels, transposed, tmp, visit);
+  });
+}
+
 // The scratch of apply_linear_filter(). Kept from one call to the next, it spares each step
 // its allocations, and the page faults of fresh memory that come with them for large signals.
 struct Filter_workspace {
-  std::vector<double> a, b, tmp;
+  std::vector<double> a, b, tmp, kept;
 };
 
 // Applies `f` (or its transpose) to a `channels`-channel signal, with the scratch `w`; `visit`
 // (No_row_visit) sees each vertex's final row, in vertex order, as the last step writes it
 // (nothing for the identity). A cotangent filter needs `adj.cotangent`, one with the border
 // along the outline or fixed `adj.outline` or `adj.fixed`, a bi-Laplacian one
-// `adj.bilaplacian_scale` (set_weighted_rows()).
+// `adj.bilaplacian_scale`, a relaxation one `adj.relaxation` (set_weighted_rows()).
 template <typename Visit = No_row_visit>
 void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter& f, std::vector<double>& x,
                          std::size_t channels, bool transposed, Filter_workspace& w, const Visit& visit = Visit())
 {
   if (f.is_identity()) return;
+  if (f.detail != 0.) { // detail x + (1 - detail) F x: F's rows are final only once mixed
+    w.kept = x;
+    Linear_filter steps = f;
+    steps.detail = 0.;
+    apply_linear_filter(adj, steps, x, channels, transposed, w);
+    const double d = f.detail, e = 1. - f.detail;
+    for (std::size_t i = 0; i < x.size() / std::max<std::size_t>(channels, 1); ++i) {
+      double* row = &x[i * channels];
+      for (std::size_t c = 0; c < channels; ++c) row[c] = d * w.kept[i * channels + c] + e * row[c];
+      visit(i, row);
+    }
+    return;
+  }
+  if (f.family == Linear_filter::relaxation) {
+    if (adj.relaxation.size() != adj.size())
+      throw Error("cgal_wm: this filter needs the weighted rows of the original");
+    for (unsigned s = 0; s + 1 < f.steps; ++s) relaxation_step(adj.relaxation, f.lambda, x, channels, transposed, w.tmp);
+    relaxation_step(adj.relaxation, f.lambda, x, channels, transposed, w.tmp, visit);
+    return;
+  }
   if (f.family == Linear_filter::bilaplacian) {
     if (adj.bilaplacian_scale.size() != adj.size())
       throw Error("cgal_wm: this filter needs the weighted rows of the original");
@@ -589,40 +729,76 @@ inline std::pair<Similarity, double> fit_frame(const std::vector<double>& X, con
   return fit_frame(X, S, present, similarity, present_mean(S, present), present_mean_difference(X, S, present));
 }
 
-// The first of 1 to `max_steps` steps of filter `f` whose fit (about `centre`, the shift
-// starting at `shift0`) costs least; infinite cost if none is finite.
-inline Filter_fit search_family(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
-                                const std::vector<char>& present, const Linear_filter& f, unsigned max_steps,
-                                bool similarity, const Eigen::Vector3d& centre, const Eigen::Vector3d& shift0)
+// Whether two members differ in their detail factor only: then one run of steps serves both.
+inline bool same_steps(const Linear_filter& a, const Linear_filter& b)
 {
-  Filter_fit best;
-  best.cost = std::numeric_limits<double>::infinity();
+  return a.family == b.family && a.lambda == b.lambda && a.mu == b.mu && a.border == b.border;
+}
+
+// For each of `members` (members of one family that differ in their detail factor only, see
+// same_steps()), the first of 1 to `max_steps` steps whose fit (about `centre`, the shift
+// starting at `shift0`) costs least; infinite cost if none is finite. The steps are taken
+// once for all of them, each member's rows mixed with O's as the step writes them.
+inline std::vector<Filter_fit> search_family(const Vertex_adjacency& adj, const std::vector<double>& O,
+                                             const std::vector<double>& S, const std::vector<char>& present,
+                                             const Linear_filter* members, std::size_t count, unsigned max_steps,
+                                             bool similarity, const Eigen::Vector3d& centre,
+                                             const Eigen::Vector3d& shift0)
+{
+  std::vector<Filter_fit> best(count);
+  for (auto& b : best) b.cost = std::numeric_limits<double>::infinity();
+  Linear_filter step = members[0];
+  step.detail = 0.;
   std::vector<double> X = O;
   Filter_workspace work;
-  Eigen::Vector3d shift = shift0;
+  std::vector<Eigen::Vector3d> shift(count, shift0);
   for (unsigned k = 1; k <= max_steps; ++k) {
-    Frame_moment_sums sums(centre, shift);
-    apply_linear_filter(adj, f, X, 3, false, work, [&](std::size_t v, const double* row) {
-      if (present[v]) sums.add(row, &S[3 * v]);
-    }); // one more step
-    auto [g, c] = fit_frame(sums.moments(), similarity, centre, shift, &shift);
-    if (c < best.cost) {
-      best = {f, g, c};
-      best.filter.steps = k;
+    std::vector<Frame_moment_sums> sums;
+    sums.reserve(count);
+    for (std::size_t m = 0; m < count; ++m) sums.emplace_back(centre, shift[m]);
+    if (count == 1 && members[0].detail == 0.) { // the common case, kept to its one sum
+      Frame_moment_sums& one = sums[0];
+      apply_linear_filter(adj, step, X, 3, false, work, [&](std::size_t v, const double* row) {
+        if (present[v]) one.add(row, &S[3 * v]);
+      }); // one more step
+    } else {
+      apply_linear_filter(adj, step, X, 3, false, work, [&](std::size_t v, const double* row) {
+        if (!present[v]) return;
+        for (std::size_t m = 0; m < count; ++m) {
+          const double d = members[m].detail;
+          if (d == 0.) {
+            sums[m].add(row, &S[3 * v]);
+            continue;
+          }
+          const double* o = &O[3 * v];
+          const double mixed[3] = {d * o[0] + (1. - d) * row[0], d * o[1] + (1. - d) * row[1],
+                                   d * o[2] + (1. - d) * row[2]};
+          sums[m].add(mixed, &S[3 * v]);
+        }
+      }); // one more step
+    }
+    for (std::size_t m = 0; m < count; ++m) {
+      auto [g, c] = fit_frame(sums[m].moments(), similarity, centre, shift[m], &shift[m]);
+      if (c < best[m].cost) {
+        best[m] = {members[m], g, c};
+        best[m].filter.steps = k;
+      }
     }
   }
   return best;
 }
 
 // The search for the fit of least cost among the identity and 1 to `max_steps` steps of
-// each of `families` (each given with `steps` 1), cut into one task per family so that a
-// caller may run the families beside other work: run(i) searches family i and writes only
-// its own result, so the families may run in any order and on any threads; result(), once
-// every family has run, takes them in family order, a family replacing the best so far only
-// when strictly cheaper: the first minimum of the serial search over every step of every
-// family. Cost of a family: max_steps filter steps on 3 channels and as many similarity fits,
-// whose moments each step gathers as it writes the rows (the same sums, in the same order, as
-// a pass of its own). The search keeps references to its arguments.
+// each of `families` (each given with `steps` 1), cut into tasks so that a caller may run
+// them beside other work: a task is one family, or a run of neighbouring families that
+// differ in their detail factor only (same_steps(), searched together). run(i) searches
+// task i and writes only its own results, so the tasks may run in any order and on any
+// threads; result(), once every task has run, takes the families in order, a family
+// replacing the best so far only when strictly cheaper: the first minimum of the serial
+// search over every step of every family. Cost of a task: max_steps filter steps on 3
+// channels and as many similarity fits per family, whose moments each step gathers as it
+// writes the rows (the same sums, in the same order, as a pass of its own). The search keeps
+// references to its arguments.
 class Filter_search {
 public:
   Filter_search(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
@@ -636,17 +812,23 @@ public:
     centre_ = present_mean(S, present);
     shift0_ = present_mean_difference(O, S, present);
     std::tie(identity_.similarity, identity_.cost) = fit_frame(O, S, present, similarity, centre_, shift0_);
+    for (std::size_t i = 0; i < families.size(); ++i)
+      if (i == 0 || !same_steps(families[i - 1], families[i])) first_.push_back(i);
+    first_.push_back(families.size());
   }
 
-  std::size_t size() const { return families_.size(); }
+  // The number of tasks.
+  std::size_t size() const { return first_.size() - 1; }
 
-  // The first step of least cost of family i.
+  // Searches task i: the first step of least cost of each of its families.
   void run(std::size_t i)
   {
-    per_family_[i] = search_family(adj_, O_, S_, present_, families_[i], max_steps_, similarity_, centre_, shift0_);
+    const std::size_t b = first_[i], e = first_[i + 1];
+    auto fits = search_family(adj_, O_, S_, present_, &families_[b], e - b, max_steps_, similarity_, centre_, shift0_);
+    std::move(fits.begin(), fits.end(), per_family_.begin() + std::ptrdiff_t(b));
   }
 
-  // The fit chosen; every family must have run.
+  // The fit chosen; every task must have run.
   Filter_fit result() const
   {
     Filter_fit best = identity_;
@@ -666,6 +848,7 @@ private:
   Eigen::Vector3d centre_, shift0_;
   Filter_fit identity_;
   std::vector<Filter_fit> per_family_;
+  std::vector<std::size_t> first_; // the first family of each task, then families_.size()
 };
 
 // The fit of Filter_search, its families searched on `threads` threads.

@@ -5,11 +5,13 @@
 #include "test_util.h"
 
 #include <cgal_wm/pyramid.h>
+#include <cgal_wm/internal/pyramid_rows.h>
 
 #include <CGAL/boost/graph/generators.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 
+#include <cmath>
 #include <random>
 
 using test::K;
@@ -53,11 +55,11 @@ TEST_CASE("synthesis of the analysis reproduces every test mesh to 1e-9 of the d
       const auto back = pyr.synthesize(pyr.original_analysis());
       const double err = test::max_distance(back, cgal_wm::get_positions(m)) / test::diagonal(m);
       CHECK(err <= 1e-9);
-      // the relaxation weights of every recorded row sum to one
-      for (std::size_t r = 0; r < pyr.number_of_rows(); r += 7) {
+      // the stored relaxation weights of every recorded row sum to exactly one
+      for (std::size_t r = 0; r < pyr.number_of_rows(); ++r) {
         double s = 0.;
         for (const auto& e : pyr.row_weights(r)) s += e.second;
-        REQUIRE(s == Approx(1.).margin(1e-9));
+        REQUIRE(s == 1.);
       }
     }
   }
@@ -74,6 +76,62 @@ TEST_CASE("replay of the original gives its own coarse mesh bit for bit", "[pyra
     // through a mesh with the original's connectivity too
     const auto via_mesh = cgal_wm::replay_analysis(pyr, m, pyr.coarse_vertex_count());
     for (auto v : pyr.vertices_at(pyr.coarse_vertex_count())) REQUIRE(via_mesh[v] == ref[v]);
+  }
+}
+
+TEST_CASE("stored weights are single-precision roundings that keep a row's sum of one exact", "[pyramid]")
+{
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> u(-1., 1.);
+  for (int t = 0; t < 2000; ++t) {
+    // a relaxation-like row: 3 to 30 weights, at most 4 in magnitude, summing to one
+    const std::size_t n = 3 + std::size_t(gen() % 28);
+    const double range = t % 3 == 0 ? 4. : 1.;
+    std::vector<std::pair<int, double>> row(n);
+    double sum = 0.;
+    for (std::size_t e = 0; e + 1 < n; ++e) sum += row[e].second = range * u(gen) / double(n);
+    row[n - 1].second = 1. - sum;
+    double largest = 0.;
+    for (const auto& e : row) largest = std::max(largest, std::abs(e.second));
+    std::vector<float> out(n);
+    cgal_wm::internal::round_row_weights(row, out.data());
+    double stored = 0.;
+    for (float w : out) stored += double(w);
+    INFO("row " << t << " of " << n << " weights");
+    REQUIRE(stored == 1.);
+    // each weight moved by at most half a grid step, the largest by the residue as well
+    const double grid = std::ldexp(1., int(std::ceil(std::log2(largest))) - 23);
+    for (std::size_t e = 0; e < n; ++e) REQUIRE(std::abs(double(out[e]) - row[e].second) <= 0.5 * double(n) * grid);
+  }
+  // a row that does not sum to one is rounded to the nearest floats
+  const std::vector<std::pair<int, double>> other{{0, 0.3}, {1, 0.1}, {2, 1. / 3.}};
+  std::vector<float> out(3);
+  cgal_wm::internal::round_row_weights(other, out.data());
+  CHECK(out == std::vector<float>{0.3f, 0.1f, float(1. / 3.)});
+}
+
+TEST_CASE("the analysis does not depend on where the mesh lies", "[pyramid]")
+{
+  // With weights that summed to one only within float rounding (6e-8), a translation by a
+  // million diagonals would leak about 0.06 of the diagonal into every detail.
+  for (const std::string name : {"head", "elephant"}) { // with a border, closed
+    INFO(name);
+    const Mesh m = test::load(name);
+    const auto pyr = cgal_wm::build_pyramid(m, num_vertices(m) / 10);
+    const double d = test::diagonal(m);
+    const K::Vector_3 t(1e6 * d, -0.7e6 * d, 0.4e6 * d);
+    std::vector<Point> moved;
+    for (const auto& p : pyr.original_positions()) moved.push_back(p + t);
+    const auto a = pyr.analyze(moved);
+    const auto& o = pyr.original_analysis();
+    REQUIRE(a.details.size() == o.details.size());
+    double worst_detail = 0., worst_position = 0.;
+    for (std::size_t r = 0; r < o.details.size(); ++r)
+      worst_detail = std::max(worst_detail, std::sqrt((a.details[r] - o.details[r]).squared_length()));
+    for (auto v : pyr.vertices_at(pyr.coarse_vertex_count()))
+      worst_position = std::max(worst_position, std::sqrt(CGAL::squared_distance(a.positions[v], o.positions[v] + t)));
+    CHECK(worst_detail <= 1e-6 * d);
+    CHECK(worst_position <= 1e-6 * d);
   }
 }
 

@@ -52,7 +52,7 @@ struct Array_at {
 };
 std::vector<Array_at> arrays_of(const std::string& bytes)
 {
-  const std::size_t element[] = {8, 4, 4, 4, 8, 4, 8, 4, 8, 8, 4};
+  const std::size_t element[] = {8, 4, 4, 4, 8, 4, 8, 4, 4, 8, 4};
   std::size_t at = 16 + 4 + 4 + 8 + 8 + 8 + 1 + 1;
   std::vector<Array_at> out;
   for (std::size_t e : element) {
@@ -166,9 +166,10 @@ TEST_CASE("a damaged pyramid file is refused", "[pyramid][pyramid_io][errors]")
   // another version or byte order, trailing bytes, re-signed
   {
     std::string b = bytes;
-    const std::uint32_t v = 2;
-    std::memcpy(&b[16], &v, 4);
-    require_refused(resigned(b), "format version 2");
+    for (const std::uint32_t v : {1u, 3u}) { // 1: the format with double weights
+      std::memcpy(&b[16], &v, 4);
+      require_refused(resigned(b), "format version " + std::to_string(v) + ", this library reads version 2 (rebuild it)");
+    }
     const std::uint32_t order = 0x04030201u;
     b = bytes;
     std::memcpy(&b[20], &order, 4);
@@ -209,7 +210,7 @@ TEST_CASE("a re-signed pyramid file with inconsistent arrays is refused, never r
   require_refused(with_element<std::uint64_t>(bytes, a[row_entries], 2, 0), "decreases");
   require_refused(with_element<std::uint64_t>(bytes, a[row_entries], a[row_entries].count - 1, std::uint64_t(1) << 40),
                   "cover");
-  require_refused(with_element<double>(bytes, a[weights], 11, std::numeric_limits<double>::infinity()), "not finite");
+  require_refused(with_element<float>(bytes, a[weights], 11, std::numeric_limits<float>::infinity()), "not finite");
   require_refused(with_element<std::uint64_t>(bytes, a[frame_pairs], 1, 1), "not pairs");
   require_refused(with_element<std::uint32_t>(bytes, a[frame_vertices], 1, N), "out of range");
   {

@@ -70,14 +70,14 @@ TEST_CASE("golden: the watermark of a fixed key is bit-identical to the pinned o
 {
   // clang-format off
   const Golden expected[] = {
-    {"head", "closed", 0x19d39c4e7e59b60eULL, 371, 207, 0xea8be51afb3be1c9ULL, 0x1.c49a5fef2a83ep-1, 0x1.13f2989e941d3p-144, 0x1.459781f2830d4p-1, 0x1.1db5b443a953dp-70},
-    {"head", "open", 0xc8c837477392652aULL, 371, 207, 0xdc19fc6e7b173fd0ULL, 0x1.669c4295e3b35p-1, 0x1.45f2831b47b77p-85, 0x1.2189f59ad27b4p-1, 0x1.4dcb1fd14c24cp-55},
-    {"head", "message", 0x5e90aff90b4a9292ULL, 371, 207, 0xea8be51afb3be1c9ULL, 0x1.c4b9f299fe0f6p-1, 0x1.4a4f8a27f7226p-145, 0x1.4df462adb5fb8p-1, 0x1.4ada8eb3f0c2fp-73},
-    {"head", "rms", 0x9613228faefd453dULL, 371, 207, 0xea8be51afb3be1c9ULL, 0x1.129304eff220fp-1, 0x1.ca0cf708ae2ap-50, 0x1.7c39e29cc8dc9p-2, 0x1.8bbef32449766p-25},
-    {"elephant", "closed", 0x199d380b1a84e55aULL, 444, 186, 0xdfa43de2ce1ab651ULL, 0x1.98092a2cf6bc7p-1, 0x1.94d819880bb43p-103, 0x1.4fbe1de6f89d2p-1, 0x1.3461c2ea678f8p-67},
-    {"elephant", "open", 0x56cedbbbcf5a281fULL, 444, 192, 0xc97c7436db3ab43fULL, 0x1.40bb0009bca95p-1, 0x1.222bc9155d063p-63, 0x1.20af6bda0c92p-1, 0x1.1f15cb568f4adp-51},
-    {"elephant", "message", 0x7d31d3ebd3d7ec2fULL, 444, 186, 0xdfa43de2ce1ab651ULL, 0x1.749d5b5d66ab9p-1, 0x1.5278b1dc74584p-84, 0x1.18f01d2691492p-1, 0x1.37622cf59d631p-47},
-    {"elephant", "rms", 0xc7c594d2cf53e720ULL, 444, 186, 0xdfa43de2ce1ab651ULL, 0x1.2f137f6702376p-1, 0x1.a6cea2c00d823p-55, 0x1.e698df45612p-2, 0x1.6b2ece32a06d4p-36},
+    {"head", "closed", 0x33251a0095b95ed9ULL, 371, 207, 0xea8be51afb3be1c9ULL, 0x1.c49a5fef2a83ep-1, 0x1.13f2989e941d3p-144, 0x1.459781f2830d4p-1, 0x1.1db5b443a953dp-70},
+    {"head", "open", 0xb764e9e80618f1e4ULL, 371, 207, 0xdc19fc6e7b173fd0ULL, 0x1.669c4295e3b35p-1, 0x1.45f2831b47b77p-85, 0x1.2189f59ad27b4p-1, 0x1.4dcb1fd14c24cp-55},
+    {"head", "message", 0x735487417b79272fULL, 371, 207, 0xea8be51afb3be1c9ULL, 0x1.c4b9f299fe0f6p-1, 0x1.4a4f8a27f7226p-145, 0x1.4df462adb5fb8p-1, 0x1.4ada8eb3f0c2fp-73},
+    {"head", "rms", 0x322cbbe714a5a4a6ULL, 371, 207, 0xea8be51afb3be1c9ULL, 0x1.129304eff220fp-1, 0x1.ca0cf708ae2ap-50, 0x1.7c39e29cc8dc9p-2, 0x1.8bbef32449766p-25},
+    {"elephant", "closed", 0x5b4b671187ee3603ULL, 444, 186, 0xdfa43de2ce1ab651ULL, 0x1.98092a2cf6bc7p-1, 0x1.94d819880bb43p-103, 0x1.4fbe1de6f89d2p-1, 0x1.3461c2ea678f8p-67},
+    {"elephant", "open", 0x59790139586d843aULL, 444, 192, 0xc97c7436db3ab43fULL, 0x1.40bb0009bca95p-1, 0x1.222bc9155d063p-63, 0x1.20af6bda0c92p-1, 0x1.1f15cb568f4adp-51},
+    {"elephant", "message", 0x4c4012021c58e801ULL, 444, 186, 0xdfa43de2ce1ab651ULL, 0x1.749d5b5d66ab9p-1, 0x1.5278b1dc74584p-84, 0x1.18f01d2691492p-1, 0x1.37622cf59d631p-47},
+    {"elephant", "rms", 0x5f1d477a92d6b9daULL, 444, 186, 0xdfa43de2ce1ab651ULL, 0x1.2f137f6702376p-1, 0x1.a6cea2c00d823p-55, 0x1.e698df45612p-2, 0x1.6b2ece32a06d4p-36},
   };
   // clang-format on
   std::string mesh_name;

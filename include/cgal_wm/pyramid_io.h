@@ -13,8 +13,9 @@
 /// pyramid reads out of bounds), and recomputes what is derived (the removal steps, the
 /// original's analysis). The digest detects damage, not forgery; a caller that loads a pyramid
 /// for an original checks it against that original (the `Watermark_detector` constructor that
-/// takes a pyramid does). A pyramid round-trips bit for bit: every position and weight is
-/// stored as the double it is.
+/// takes a pyramid does). A pyramid round-trips bit for bit: every position is stored as the
+/// double it is, every weight as the float the pyramid holds (format version 2; version 1,
+/// with double weights, is refused with a request to rebuild).
 
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/sha256.h>
@@ -40,7 +41,7 @@ namespace internal {
 
 // The format's signature and version; a reader refuses any other version.
 inline constexpr char pyramid_file_signature[] = "cgal_wm pyramid\n"; // 16 bytes without the NUL
-inline constexpr std::uint32_t pyramid_file_version = 1;
+inline constexpr std::uint32_t pyramid_file_version = 2;
 inline constexpr std::uint32_t pyramid_file_byte_order = 0x01020304u;
 
 // Fixed-width values appended in the machine's byte order (the byte-order mark says which).
@@ -150,7 +151,7 @@ struct Pyramid_file {
     w.put_array<std::uint32_t>(r.row_vertex);
     w.put_array<std::uint64_t>(r.row_begin);
     w.put_array<std::uint32_t>(r.entry_vertex);
-    w.put_array<double>(r.entry_weight);
+    w.put_array<float>(r.entry_weight);
     w.put_array<std::uint64_t>(r.frame_begin);
     w.put_array<std::uint32_t>(r.frame_vertex);
     const Sha256_digest d = sha256(w.bytes());
@@ -214,7 +215,7 @@ struct Pyramid_file {
     r.row_vertex = indices(in.get_array<std::uint32_t>("row vertices"), N, "row vertices", in);
     r.row_begin = offsets(in.get_array<std::uint64_t>("row entries"), in);
     r.entry_vertex = indices(in.get_array<std::uint32_t>("entry vertices"), N, "entry vertices", in);
-    r.entry_weight = in.get_array<double>("weights");
+    r.entry_weight = in.get_array<float>("weights");
     r.frame_begin = offsets(in.get_array<std::uint64_t>("frame pairs"), in);
     r.frame_vertex = indices(in.get_array<std::uint32_t>("frame vertices"), N, "frame vertices", in);
     if (!in.at_end()) in.fail("it has bytes after its last array");

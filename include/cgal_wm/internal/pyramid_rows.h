@@ -28,6 +28,45 @@ struct Pyramid_step {
   Index survivor;
 };
 
+// The weights `row` (pairs whose second is the weight) rounded to single precision into
+// `out`, which stores 4 bytes an entry instead of 8 (the weights are most of a pyramid's
+// memory). A row whose weights sum to one within 1e-6 (every relaxation row does, up to
+// rounding) is rounded onto the grid 2^(E - 23), E the least power of two bounding its
+// weights, and the rounding's residue, a few grid steps, goes to its largest weight: every
+// value then has at most 24 significant bits, so it is a float exactly, and the stored
+// weights sum to exactly one in double arithmetic. The stored operators therefore keep
+// reproducing constants, and commute with translations, as the exact weights do. Other rows
+// are rounded to the nearest float.
+template <typename Row>
+void round_row_weights(const Row& row, float* out)
+{
+  double largest = 0., sum = 0.;
+  std::size_t at = 0;
+  for (std::size_t e = 0; e < row.size(); ++e) {
+    const double w = row[e].second;
+    sum += w;
+    if (std::abs(w) > largest) {
+      largest = std::abs(w);
+      at = e;
+    }
+  }
+  if (!(std::abs(sum - 1.) <= 1e-6) || !(largest > 0.) || !std::isfinite(largest)) {
+    for (std::size_t e = 0; e < row.size(); ++e) out[e] = float(row[e].second);
+    return;
+  }
+  int exponent = 0;
+  const double mantissa = std::frexp(largest, &exponent); // largest = mantissa 2^exponent, mantissa in [0.5, 1)
+  if (mantissa == 0.5) --exponent;                        // the least E with largest <= 2^E
+  const double grid = std::ldexp(1., exponent - 23);
+  double rounded_sum = 0.;
+  for (std::size_t e = 0; e < row.size(); ++e) {
+    const double r = std::nearbyint(row[e].second / grid) * grid; // exact: grid is a power of two
+    out[e] = float(r);                                            // exact: at most 2^23 grid steps
+    rounded_sum += r;                                             // exact: few multiples of grid
+  }
+  out[at] = float(double(out[at]) + (1. - rounded_sum)); // still a multiple of grid below 2^24 steps
+}
+
 struct Pyramid_rows {
   using P3 = std::array<double, 3>;
   using Frame = std::array<P3, 3>; // tangent, bitangent, normal
@@ -39,7 +78,8 @@ struct Pyramid_rows {
   std::vector<Index> row_vertex;
   std::vector<std::size_t> row_begin{0};
   std::vector<Index> entry_vertex;
-  std::vector<double> entry_weight;
+  // single precision, rounded by add_row(): a row that sums to one sums to exactly one
+  std::vector<float> entry_weight;
   // faces around the survivor on level n-1, as (b, a) pairs with the normal (b - m) x (a - m)
   std::vector<std::size_t> frame_begin{0};
   std::vector<Index> frame_vertex;
@@ -240,10 +280,12 @@ struct Pyramid_rows {
   void add_row(Index v, const std::vector<std::pair<VertexDescriptor, double>>& row, const IdMap& ids)
   {
     row_vertex.push_back(v);
+    const std::size_t first = entry_weight.size();
     for (const auto& [u, w] : row) {
       entry_vertex.push_back(get(ids, u));
-      entry_weight.push_back(w);
+      entry_weight.push_back(0.f);
     }
+    round_row_weights(row, &entry_weight[first]);
     row_begin.push_back(entry_vertex.size());
   }
   void add_frame_pair(Index b, Index a)

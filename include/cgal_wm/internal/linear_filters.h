@@ -122,7 +122,6 @@ struct Sparse_rows {
   std::vector<std::size_t> begin;
   std::vector<Index> col;
   std::vector<double> weight;
-  bool empty() const { return begin.empty(); }
   std::size_t size() const { return begin.empty() ? 0 : begin.size() - 1; }
 };
 
@@ -501,6 +500,14 @@ struct Filter_workspace {
   std::vector<double> a, b, tmp, kept;
 };
 
+// A member's row with detail factor `d` (Linear_filter::detail): `d kept + (1 - d) filtered`,
+// into `out` (which may be `filtered`).
+inline void mix_detail(double d, const double* kept, const double* filtered, double* out, std::size_t channels)
+{
+  const double e = 1. - d;
+  for (std::size_t c = 0; c < channels; ++c) out[c] = d * kept[c] + e * filtered[c];
+}
+
 // Applies `f` (or its transpose) to a `channels`-channel signal, with the scratch `w`; `visit`
 // (No_row_visit) sees each vertex's final row, in vertex order, as the last step writes it
 // (nothing for the identity). A cotangent filter needs `adj.cotangent`, one with the border
@@ -516,10 +523,9 @@ void apply_linear_filter(const Vertex_adjacency& adj, const Linear_filter& f, st
     Linear_filter steps = f;
     steps.detail = 0.;
     apply_linear_filter(adj, steps, x, channels, transposed, w);
-    const double d = f.detail, e = 1. - f.detail;
     for (std::size_t i = 0; i < x.size() / std::max<std::size_t>(channels, 1); ++i) {
       double* row = &x[i * channels];
-      for (std::size_t c = 0; c < channels; ++c) row[c] = d * w.kept[i * channels + c] + e * row[c];
+      mix_detail(f.detail, &w.kept[i * channels], row, row, channels);
       visit(i, row);
     }
     return;
@@ -770,9 +776,8 @@ inline std::vector<Filter_fit> search_family(const Vertex_adjacency& adj, const 
             sums[m].add(row, &S[3 * v]);
             continue;
           }
-          const double* o = &O[3 * v];
-          const double mixed[3] = {d * o[0] + (1. - d) * row[0], d * o[1] + (1. - d) * row[1],
-                                   d * o[2] + (1. - d) * row[2]};
+          double mixed[3];
+          mix_detail(d, &O[3 * v], row, mixed, 3);
           sums[m].add(mixed, &S[3 * v]);
         }
       }); // one more step

@@ -1052,3 +1052,79 @@ TEST_CASE("the detector's weights follow set_noise_adaptive_weights()", "[inform
   CHECK_FALSE(det.noise_adaptive_weights());
   CHECK(det.detect(positions, "owner").informed_z == d.z);
 }
+
+TEST_CASE("outlying values are limited, standardised, by a rule blind to the signs", "[informed][outliers]")
+{
+  // the limit: c times the median standardised magnitude, odd in y, scaled with the spreads
+  const std::vector<double> spread{1., 2., 1., 4., 1., 1.};
+  const std::vector<double> y{0.5, -1., 0.2, 40., -30., 0.};
+  // standardised: 0.5, -0.5, 0.2, 10, -30 (and an erasure); median of the non-zero 0.5
+  std::vector<double> limited = y;
+  cgal_wm::internal::clip_outliers(limited, spread, 3.);
+  CHECK(limited == std::vector<double>{0.5, -1., 0.2, 6., -1.5, 0.});
+  std::vector<double> flipped{-0.5, 1., -0.2, -40., 30., 0.};
+  cgal_wm::internal::clip_outliers(flipped, spread, 3.);
+  for (std::size_t k = 0; k < y.size(); ++k) CHECK(flipped[k] == -limited[k]);
+  for (double c : {0., -1.}) {
+    std::vector<double> same = y;
+    cgal_wm::internal::clip_outliers(same, spread, c);
+    CHECK(same == y);
+  }
+  std::vector<double> unmatched = y;
+  cgal_wm::internal::clip_outliers(unmatched, std::vector<double>(3, 1.), 3.);
+  CHECK(unmatched == y);
+
+  // What it is for: 240 bits read with the key's signs at the level of unit noise, 10 thrown
+  // far off with random signs. Linear, the 10 decide T (z about 1); limited, the 240 do (z
+  // about 10).
+  cgal_wm::Keyed_generator g(std::uint64_t(7));
+  std::vector<double> values, ones;
+  std::vector<int> w;
+  for (int k = 0; k < 250; ++k) {
+    w.push_back(g.uniform01() < 0.5 ? -1 : 1);
+    const double noise = std::sqrt(-2. * std::log(1. - g.uniform01())) * std::cos(6.283185307179586 * g.uniform01());
+    values.push_back(k % 25 == 0 ? (g.uniform01() < 0.5 ? -60. : 60.) : w.back() + noise);
+    ones.push_back(1.);
+  }
+  auto p_of = [&](const std::vector<double>& v) {
+    double t = 0.;
+    for (std::size_t k = 0; k < v.size(); ++k) t += w[k] * v[k];
+    return cgal_wm::rademacher_p_value(v, t);
+  };
+  std::vector<double> clipped = values;
+  cgal_wm::internal::clip_outliers(clipped, ones, 3.);
+  INFO("p linear " << p_of(values) << ", limited " << p_of(clipped));
+  CHECK(p_of(values) > 1e-3);
+  CHECK(p_of(clipped) < 1e-12);
+
+  // On a real reading: a marked copy under noise, where nothing is outlying, loses almost
+  // nothing; a copy with a few marked vertices and their rings thrown far off stays
+  // calibrated for other keys.
+  const Marked_at_budget h("elephant");
+  Mesh copy = with_positions(h.m, h.marked.positions);
+  cgal_wm::add_uniform_noise(copy, 0.002, 23);
+  cgal_wm::Informed_detection_options linear, limited_options;
+  linear.outlier_clip = 0.;
+  REQUIRE(limited_options.outlier_clip == 3.); // the documented default
+  const auto& record = h.marked.record;
+  const auto plain_lin = cgal_wm::decide_informed(record, cgal_wm::observe_informed(h.ref, positions_of(copy), nullptr, linear), "owner");
+  const auto plain_lim =
+      cgal_wm::decide_informed(record, cgal_wm::observe_informed(h.ref, positions_of(copy), nullptr, limited_options), "owner");
+  INFO("noise only: p linear " << plain_lin.p_value << ", limited " << plain_lim.p_value);
+  CHECK(plain_lin.detected);
+  CHECK(plain_lim.detected);
+  CHECK(plain_lim.p_value < 2. * plain_lin.p_value);
+  std::vector<Point> p = positions_of(copy);
+  const auto& adj = h.ref.adjacency();
+  const double far = 0.01 * record.diagonal;
+  for (std::size_t j = 0; j < record.marked.size(); j += 6) {
+    const std::size_t v = record.marked[j].vertex;
+    const K::Vector_3 d((2. * g.uniform01() - 1.) * far, (2. * g.uniform01() - 1.) * far, (2. * g.uniform01() - 1.) * far);
+    p[v] = p[v] + d;
+    for (std::size_t e = adj.begin[v]; e < adj.begin[v + 1]; ++e) p[adj.nbr[e]] = p[adj.nbr[e]] + 0.5 * d;
+  }
+  const auto null = null_run(record, cgal_wm::observe_informed(h.ref, p, nullptr, limited_options), 2031);
+  INFO("disturbed, limited, other keys: rate of p <= 0.01 " << null.rate_below_001 << ", smallest p " << null.smallest);
+  CHECK(null.rate_below_001 <= 0.02);
+  CHECK(null.smallest > 1e-6);
+}

@@ -23,6 +23,9 @@
 /// estimates are first combined into the least-mean-square estimate of the signs at the noise
 /// level and mark strength measured from the suspect: the same values where the mark
 /// dominates, the matched filter where the noise does (docs/algorithm.md §10, "Weights").
+/// Each value, divided by the standard deviation of its noise, is then limited to
+/// `Informed_detection_options::outlier_clip` times the median of those ratios (Huber's psi),
+/// so that a few bits that an attack disturbs locally cannot decide T alone ("Outliers").
 /// (`Informed_reference::goal_to_offset()` is the embedding's linear model of the whole mark,
 /// `D = sum_k w_k a_k sum_i G_ik B_i`.) H, G and the y_k depend on the original, the record
 /// and the suspect only, never on the key's signs, so when S does not carry these signs they
@@ -127,6 +130,13 @@ struct Informed_detection_options {
   /// noise dominates and the decorrelating estimate when the mark does. When false, every
   /// reading uses the decorrelating estimate. Default true.
   bool adapt_to_noise = true;
+  /// Limit every value y_k, divided by the standard deviation of its noise, to this many times
+  /// the median of those ratios (Huber's psi; docs/algorithm.md §10, "Outliers"), so that a
+  /// few bits whose fit the attack disturbs locally, as the chordal error of a strong
+  /// decimation does, cannot decide T alone. The limit does not depend on a key's signs, so the
+  /// p-value stays exact. Default 3 (about twice the noise for Gaussian values); 0 keeps the
+  /// values as they are.
+  double outlier_clip = 3.;
   /// Threads of the filter search (one family each), of observe_matched()'s nearest points
   /// and of observe_on_surface()'s nearest-point queries. Each item is computed alone and the
   /// results are combined in the serial order: the observation does not depend on it.
@@ -381,11 +391,15 @@ Eigen::MatrixXd filtered_gram(const Informed_reference<Kernel>& ref, const Linea
 // u = (Q + l I)^-1 q is the linear estimate of s best in mean square and `l P_kk`
 // (P = (Q + l I)^-1) its error variance, so y_k = u_k / P_kk weighs each estimate by its
 // precision: a_k e_k / V_kk when the mark dominates (l -> 0), the matched filter q when the
-// noise does (q itself when no strength is left). Nothing here depends on the signs.
+// noise does (q itself when no strength is left). Nothing here depends on the signs. With
+// `spread`, also the standard deviation of each y_k's noise, up to the common factor
+// sqrt(noise): sqrt((P Q P)_kk) / P_kk, or sqrt(Q_kk) for q (clip_outliers()).
 inline Eigen::VectorXd noise_adaptive_values(const Eigen::MatrixXd& V, const Eigen::VectorXd& e,
-                                             const Eigen::VectorXd& a, double noise)
+                                             const Eigen::VectorXd& a, double noise,
+                                             Eigen::VectorXd* spread = nullptr)
 {
   const Eigen::Index n = e.size();
+  if (spread) spread->resize(n);
   if (n == 0) return Eigen::VectorXd();
   Eigen::MatrixXd W = V;
   W.diagonal().array() += 1e-12 * std::abs(V.diagonal().mean()) + std::numeric_limits<double>::min();
@@ -396,13 +410,20 @@ inline Eigen::VectorXd noise_adaptive_values(const Eigen::MatrixXd& V, const Eig
   const double trace = Q.trace(), mean = trace / double(n);
   const double strength = trace > 0. ? std::max(0., e.dot(Wie) - double(n) * std::max(noise, 0.)) / trace : 0.;
   const double ratio = std::max(noise, 0.) / strength;
-  if (!(mean > 0.) || !(ratio <= 1e12 * mean)) return q;
+  if (!(mean > 0.) || !(ratio <= 1e12 * mean)) {
+    if (spread) *spread = Q.diagonal().cwiseMax(0.).cwiseSqrt();
+    return q;
+  }
   Eigen::MatrixXd R = Q;
   R.diagonal().array() += std::max(ratio, 1e-12 * mean);
   const Eigen::MatrixXd P = R.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
   const Eigen::VectorXd u = P * q;
   Eigen::VectorXd y(n);
   for (Eigen::Index k = 0; k < n; ++k) y[k] = P(k, k) > 0. ? u[k] / P(k, k) : 0.;
+  if (spread) {
+    const Eigen::VectorXd pqp = ((P * Q).cwiseProduct(P)).rowwise().sum(); // P is symmetric
+    for (Eigen::Index k = 0; k < n; ++k) (*spread)[k] = P(k, k) > 0. ? std::sqrt(std::max(0., pqp[k])) / P(k, k) : 0.;
+  }
   return y;
 }
 
@@ -413,7 +434,7 @@ using Bit_slot = std::pair<std::size_t, unsigned>;
 // min_edge of marked vertex j, V(k, l) = covariance(slot k, slot l).
 template <typename Estimate, typename Covariance>
 Eigen::VectorXd bit_values(const Watermark_record& rec, const std::vector<Bit_slot>& slots, const Estimate& estimate,
-                           const Covariance& covariance, double noise)
+                           const Covariance& covariance, double noise, Eigen::VectorXd* spread = nullptr)
 {
   const auto n = Eigen::Index(slots.size());
   Eigen::MatrixXd V(n, n);
@@ -424,7 +445,27 @@ Eigen::VectorXd bit_values(const Watermark_record& rec, const std::vector<Bit_sl
     a[k] = rec.marked[j].min_edge;
     for (Eigen::Index l = 0; l < n; ++l) V(k, l) = covariance(slots[std::size_t(k)], slots[std::size_t(l)]);
   }
-  return noise_adaptive_values(V, e, a, noise);
+  return noise_adaptive_values(V, e, a, noise, spread);
+}
+
+// Limits the values y_k, each standardised by `spread` (the standard deviation of its noise up
+// to a common factor, one per value), to c times the median of the non-zero standardised
+// magnitudes (Informed_detection_options::outlier_clip), for c > 0: y_k becomes
+// spread_k clamp(y_k / spread_k, -L, L). The limit depends on |y| and the spreads alone,
+// never on a key's signs.
+inline void clip_outliers(std::vector<double>& y, const std::vector<double>& spread, double c)
+{
+  if (!(c > 0.) || spread.size() != y.size()) return;
+  std::vector<double> magnitude;
+  magnitude.reserve(y.size());
+  for (std::size_t k = 0; k < y.size(); ++k)
+    if (y[k] != 0. && spread[k] > 0.) magnitude.push_back(std::abs(y[k]) / spread[k]);
+  if (magnitude.empty()) return;
+  const auto middle = magnitude.begin() + std::ptrdiff_t(magnitude.size() / 2);
+  std::nth_element(magnitude.begin(), middle, magnitude.end());
+  const double limit = c * *middle;
+  for (std::size_t k = 0; k < y.size(); ++k)
+    if (spread[k] > 0.) y[k] = spread[k] * std::clamp(y[k] / spread[k], -limit, limit);
 }
 
 } // namespace internal
@@ -448,7 +489,7 @@ namespace internal {
 template <typename Kernel>
 Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const std::vector<double>& S,
                                     const std::vector<char>& present, const Filter_fit& fit,
-                                    bool adapt_to_noise = true)
+                                    bool adapt_to_noise, double outlier_clip)
 {
   const std::size_t N = ref.vertex_count();
   const Watermark_record& rec = ref.record();
@@ -506,28 +547,43 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
                                         (fitted.array() * (raw * fitted).array()).sum());
     const double dof = 3. * double(out.present) - 3. * double(M);
     const double noise = dof > 0. ? rss / dof : 0.;
-    std::vector<std::vector<double>> y(M, std::vector<double>(3, 0.));
+    std::vector<std::vector<double>> y(M, std::vector<double>(3, 0.)), sd(M, std::vector<double>(3, 0.));
     for (unsigned c = 0; c < 3; ++c) { // the coordinates are fitted apart
       std::vector<Bit_slot> slots;
       for (std::size_t j = 0; j < M; ++j)
         if (rec.marked[j].bits > c) slots.emplace_back(j, c);
+      Eigen::VectorXd spread;
       const Eigen::VectorXd v = bit_values(
           rec, slots, [&](std::size_t j, unsigned k) { return e(Eigen::Index(j), Eigen::Index(k)); },
           [&](const Bit_slot& p, const Bit_slot& q) { return var(Eigen::Index(p.first), Eigen::Index(q.first)); },
-          noise);
-      for (std::size_t k = 0; k < slots.size(); ++k) y[slots[k].first][c] = v[Eigen::Index(k)];
+          noise, &spread);
+      for (std::size_t k = 0; k < slots.size(); ++k) {
+        y[slots[k].first][c] = v[Eigen::Index(k)];
+        sd[slots[k].first][c] = spread[Eigen::Index(k)];
+      }
     }
+    std::vector<double> spreads;
     out.y.reserve(rec.bits);
+    spreads.reserve(rec.bits);
     for (std::size_t j = 0; j < M; ++j)
-      for (unsigned c = 0; c < rec.marked[j].bits; ++c) out.y.push_back(present[rec.marked[j].vertex] ? y[j][c] : 0.);
+      for (unsigned c = 0; c < rec.marked[j].bits; ++c) {
+        out.y.push_back(present[rec.marked[j].vertex] ? y[j][c] : 0.);
+        spreads.push_back(sd[j][c]);
+      }
+    clip_outliers(out.y, spreads, outlier_clip);
     return out;
   }
+  std::vector<double> spreads; // of a_k e_k / v_k: a_k / sqrt(v_k)
   out.y.reserve(rec.bits);
+  spreads.reserve(rec.bits);
   for (std::size_t j = 0; j < M; ++j) {
     const double v = var(Eigen::Index(j), Eigen::Index(j));
-    for (unsigned c = 0; c < rec.marked[j].bits; ++c)
+    for (unsigned c = 0; c < rec.marked[j].bits; ++c) {
       out.y.push_back(present[rec.marked[j].vertex] && v > 0. ? rec.marked[j].min_edge * e(Eigen::Index(j), c) / v : 0.);
+      spreads.push_back(v > 0. ? rec.marked[j].min_edge / std::sqrt(v) : 0.);
+    }
   }
+  clip_outliers(out.y, spreads, outlier_clip);
   return out;
 }
 
@@ -585,7 +641,7 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
   const internal::Filter_fit fit = internal::choose_filter(ref.adjacency(), ref.original(), in.S, in.present,
                                                            internal::filter_family(o, ref.adjacency().has_border), o.max_steps,
                                                            o.similarity, o.threads);
-  return internal::observe_fitted(ref, in.S, in.present, fit, o.adapt_to_noise);
+  return internal::observe_fitted(ref, in.S, in.present, fit, o.adapt_to_noise, o.outlier_clip);
 }
 
 namespace internal {
@@ -769,23 +825,28 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
     for (int c = 0; c < 3; ++c)
       for (int c2 = 0; c2 < 3; ++c2) cov[std::size_t(c)][std::size_t(c2)] = J * inverse_block(c, c2) * J.transpose();
     const double dof = double(kept) - double(U);
+    Eigen::VectorXd spread;
     const Eigen::VectorXd v = internal::bit_values(
         rec, slots, [&](std::size_t j, unsigned c) { return e(Eigen::Index(j), Eigen::Index(c)); },
         [&](const internal::Bit_slot& p, const internal::Bit_slot& q) {
           return cov[p.second][q.second](Eigen::Index(p.first), Eigen::Index(q.first));
         },
-        dof > 0. ? rss / dof : 0.);
+        dof > 0. ? rss / dof : 0., &spread);
     for (std::size_t k = 0; k < slots.size(); ++k) out.y[k] = v[Eigen::Index(k)];
+    internal::clip_outliers(out.y, std::vector<double>(spread.data(), spread.data() + spread.size()), o.outlier_clip);
     return out;
   }
   // white-noise weights: var(e_jc) = J_j K_cc J_j^T
   Eigen::MatrixXd var(m, 3);
   for (int c = 0; c < 3; ++c) var.col(c) = (J * inverse_block(c, c)).cwiseProduct(J).rowwise().sum();
+  std::vector<double> spreads(out.y.size(), 0.); // of a_k e_k / v_k: a_k / sqrt(v_k)
   for (std::size_t j = 0, k = 0; j < M; ++j)
     for (unsigned c = 0; c < rec.marked[j].bits; ++c, ++k) {
       const double v = var(Eigen::Index(j), Eigen::Index(c));
       out.y[k] = v > 0. ? rec.marked[j].min_edge * e(Eigen::Index(j), Eigen::Index(c)) / v : 0.;
+      spreads[k] = v > 0. ? rec.marked[j].min_edge / std::sqrt(v) : 0.;
     }
+  internal::clip_outliers(out.y, spreads, o.outlier_clip);
   return out;
 }
 
@@ -843,7 +904,8 @@ Informed_observation observe_matched(const Informed_reference<Kernel>& ref,
     present[i] = d > 0 && distances[i] <= 0.5 * sum / double(d) && std::isfinite(S[3 * i] + S[3 * i + 1] + S[3 * i + 2]);
   }
   auto [g, cost] = internal::fit_frame(LO, S, present, o.similarity);
-  return internal::observe_fitted(ref, S, present, internal::Filter_fit{out.filter, g, cost}, o.adapt_to_noise);
+  return internal::observe_fitted(ref, S, present, internal::Filter_fit{out.filter, g, cost}, o.adapt_to_noise,
+                                  o.outlier_clip);
 }
 
 namespace internal {
@@ -882,10 +944,10 @@ Informed_readings observe_readings(const Informed_reference<Kernel>& ref,
     } else {
       search.run(F - t);
       if (families_left.fetch_sub(1, std::memory_order_acq_rel) == 1)
-        r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise);
+        r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise, o.outlier_clip);
     }
   });
-  if (F == 0) r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise);
+  if (F == 0) r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise, o.outlier_clip);
   return r;
 }
 

@@ -1128,3 +1128,23 @@ TEST_CASE("outlying values are limited, standardised, by a rule blind to the sig
   CHECK(null.rate_below_001 <= 0.02);
   CHECK(null.smallest > 1e-6);
 }
+
+TEST_CASE("the detector's outlier limit follows set_outlier_clip()", "[informed][outliers]")
+{
+  const Marked_head h;
+  Mesh noisy = with_positions(h.m, h.marked.positions);
+  cgal_wm::add_uniform_noise(noisy, 0.003, 17);
+  const auto positions = positions_of(noisy);
+  cgal_wm::Watermark_detector<K> det(h.e, h.marked.record);
+  CHECK(det.outlier_clip() == cgal_wm::Informed_detection_options().outlier_clip);
+  cgal_wm::Informed_detection_options limited, linear;
+  linear.outlier_clip = 0.;
+  const auto a = cgal_wm::decide_informed(h.marked.record, cgal_wm::observe_informed(h.ref, positions, nullptr, limited), "owner");
+  const auto b = cgal_wm::decide_informed(h.marked.record, cgal_wm::observe_informed(h.ref, positions, nullptr, linear), "owner");
+  INFO("z limited " << a.z << ", linear " << b.z);
+  REQUIRE(a.z != b.z);
+  CHECK(det.detect(positions, "owner").informed_z == a.z);
+  det.set_outlier_clip(0.);
+  CHECK(det.outlier_clip() == 0.);
+  CHECK(det.detect(positions, "owner").informed_z == b.z);
+}

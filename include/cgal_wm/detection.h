@@ -154,6 +154,12 @@ public:
   /// With `false`, every informed reading uses the decorrelating estimate (not synchronised,
   /// like set_extractor()).
   void set_noise_adaptive_weights(bool on) { noise_adaptive_weights_ = on; }
+  /// The informed detector's limit on outlying values, in medians of the standardised values
+  /// (`Informed_detection_options::outlier_clip`). Default 3.
+  double outlier_clip() const { return outlier_clip_; }
+  /// Limits them at `c` instead; 0 (or any value that is not positive) keeps them as they are
+  /// (not synchronised, like set_extractor()).
+  void set_outlier_clip(double c) { outlier_clip_ = c; }
 
   /// Tests positions in the original's connectivity and vertex order for the watermark of
   /// `key`, at false-positive rate `max_false_positive_rate`. Vertices flagged in `missing`
@@ -322,6 +328,7 @@ private:
     o.max_false_positive_rate = pfa;
     o.threads = extraction_threads_;
     o.adapt_to_noise = noise_adaptive_weights_;
+    o.outlier_clip = outlier_clip_;
     const Informed_reference<Kernel>& ref = informed_reference(extraction_threads_);
     // The readings are independent and none depends on its thread count: their tasks share
     // the threads (internal::observe_readings()).
@@ -398,6 +405,7 @@ private:
   Detection_statistic statistic_ = defaults::statistic;
   unsigned extraction_threads_ = 1;
   bool noise_adaptive_weights_ = true;
+  double outlier_clip_ = Informed_detection_options().outlier_clip;
   std::shared_ptr<Informed_cache> informed_ = std::make_shared<Informed_cache>();
 };
 

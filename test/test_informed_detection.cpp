@@ -509,8 +509,12 @@ TEST_CASE("noise-adaptive weights: the decorrelating values where the mark domin
   const cgal_wm::Informed_reference<K> ref(em.pyramid(), marked.record);
   cgal_wm::Informed_detection_options plain;
   plain.adapt_to_noise = false;
-  const auto adaptive = cgal_wm::observe_informed(ref, marked.positions);
-  const auto decorrelating = cgal_wm::observe_informed(ref, marked.positions, nullptr, plain);
+  // the residual limit trims the mark's own peaks, which leaves a little the fit calls noise:
+  // off for this comparison of the weights alone
+  cgal_wm::Informed_detection_options unlimited, plain_unlimited = plain;
+  unlimited.residual_clip = plain_unlimited.residual_clip = 0.;
+  const auto adaptive = cgal_wm::observe_informed(ref, marked.positions, nullptr, unlimited);
+  const auto decorrelating = cgal_wm::observe_informed(ref, marked.positions, nullptr, plain_unlimited);
   double largest = 0., worst = 0.;
   for (std::size_t k = 0; k < adaptive.y.size(); ++k) {
     largest = std::max(largest, std::abs(decorrelating.y[k]));
@@ -640,7 +644,8 @@ TEST_CASE("the paper's single-resolution filtering and enhancement are read thro
                 << " (" << before.filter.description() << ")");
       CHECK(r.filter.family == F::relaxation);
       CHECK(r.filter.detail == factor);
-      CHECK(r.p_value < before.p_value);
+      // (both may reach the floor 2^-bits, every sign right: there z still tells them apart)
+      CHECK(r.p_value <= before.p_value);
       CHECK(r.z > before.z);
       if (name == "camel") {
         CHECK(r.filter.steps >= 13);
@@ -1032,12 +1037,18 @@ TEST_CASE("a detector sharing a closed-loop embedder reads its responses, the sa
   CHECK(shared.surface_z == rebuilt.surface_z);
 }
 
+// The marked head under uniform noise of 0.3 %: the detector's setters are checked on it.
+static std::vector<Point> noisy_copy(const Marked_head& h)
+{
+  Mesh noisy = with_positions(h.m, h.marked.positions);
+  cgal_wm::add_uniform_noise(noisy, 0.003, 17);
+  return positions_of(noisy);
+}
+
 TEST_CASE("the detector's weights follow set_noise_adaptive_weights()", "[informed][weights]")
 {
   const Marked_head h;
-  Mesh noisy = with_positions(h.m, h.marked.positions);
-  cgal_wm::add_uniform_noise(noisy, 0.003, 17);
-  const auto positions = positions_of(noisy);
+  const auto positions = noisy_copy(h);
   cgal_wm::Watermark_detector<K> det(h.e, h.marked.record);
   CHECK(det.noise_adaptive_weights());
   cgal_wm::Informed_detection_options adaptive, decorrelating;
@@ -1132,9 +1143,7 @@ TEST_CASE("outlying values are limited, standardised, by a rule blind to the sig
 TEST_CASE("the detector's outlier limit follows set_outlier_clip()", "[informed][outliers]")
 {
   const Marked_head h;
-  Mesh noisy = with_positions(h.m, h.marked.positions);
-  cgal_wm::add_uniform_noise(noisy, 0.003, 17);
-  const auto positions = positions_of(noisy);
+  const auto positions = noisy_copy(h);
   cgal_wm::Watermark_detector<K> det(h.e, h.marked.record);
   CHECK(det.outlier_clip() == cgal_wm::Informed_detection_options().outlier_clip);
   cgal_wm::Informed_detection_options limited, linear;

@@ -25,7 +25,9 @@
 /// dominates, the matched filter where the noise does (docs/algorithm.md §10, "Weights").
 /// Each value, divided by the standard deviation of its noise, is then limited to
 /// `Informed_detection_options::outlier_clip` times the median of those ratios (Huber's psi),
-/// so that a few bits that an attack disturbs locally cannot decide T alone ("Outliers").
+/// so that a few bits that an attack disturbs locally cannot decide T alone ("Outliers");
+/// before that, each vertex's residual is limited to 3 times the median residual length
+/// (`Informed_detection_options::residual_clip`).
 /// (`Informed_reference::goal_to_offset()` is the embedding's linear model of the whole mark,
 /// `D = sum_k w_k a_k sum_i G_ik B_i`.) H, G and the y_k depend on the original, the record
 /// and the suspect only, never on the key's signs, so when S does not carry these signs they
@@ -137,6 +139,13 @@ struct Informed_detection_options {
   /// p-value stays exact. Default 3 (about twice the noise for Gaussian values); 0 keeps the
   /// values as they are.
   double outlier_clip = 3.;
+  /// Limit the length of every vertex's residual `G^-1(S) - H(O)` to this many times the
+  /// median length over the present vertices before the mark is read from it (resampled and
+  /// vertex readings; docs/algorithm.md §10, "Outliers"): the chordal error a strong
+  /// decimation leaves where the surface curves then weighs no more than the median vertex's.
+  /// The limit depends on the suspect and the original only, so the p-value stays exact.
+  /// Default 3; 0 keeps the residual as it is.
+  double residual_clip = 3.;
   /// Threads of the filter search (one family each), of observe_matched()'s nearest points
   /// and of observe_on_surface()'s nearest-point queries. Each item is computed alone and the
   /// results are combined in the serial order: the observation does not depend on it.
@@ -448,6 +457,28 @@ Eigen::VectorXd bit_values(const Watermark_record& rec, const std::vector<Bit_sl
   return noise_adaptive_values(V, e, a, noise, spread);
 }
 
+// Limits the length of every present vertex's residual (x y z per vertex in `res`) to c times
+// the median length over the present vertices, for c > 0 (Informed_detection_options::
+// residual_clip); a function of the residual alone.
+inline void clip_residual(std::vector<double>& res, const std::vector<char>& present, double c)
+{
+  if (!(c > 0.)) return;
+  const std::size_t N = present.size();
+  std::vector<double> length(N, 0.), lengths;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (!present[i]) continue;
+    length[i] = std::sqrt(res[3 * i] * res[3 * i] + res[3 * i + 1] * res[3 * i + 1] + res[3 * i + 2] * res[3 * i + 2]);
+    lengths.push_back(length[i]);
+  }
+  if (lengths.empty()) return;
+  const auto middle = lengths.begin() + std::ptrdiff_t(lengths.size() / 2);
+  std::nth_element(lengths.begin(), middle, lengths.end());
+  const double limit = c * *middle;
+  for (std::size_t i = 0; i < N; ++i)
+    if (present[i] && length[i] > limit)
+      for (int k = 0; k < 3; ++k) res[3 * i + std::size_t(k)] *= limit / length[i];
+}
+
 // Limits the values y_k, each standardised by `spread` (the standard deviation of its noise up
 // to a common factor, one per value), to c times the median of the non-zero standardised
 // magnitudes (Informed_detection_options::outlier_clip), for c > 0: y_k becomes
@@ -489,7 +520,7 @@ namespace internal {
 template <typename Kernel>
 Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const std::vector<double>& S,
                                     const std::vector<char>& present, const Filter_fit& fit,
-                                    bool adapt_to_noise, double outlier_clip)
+                                    bool adapt_to_noise, double outlier_clip, double residual_clip)
 {
   const std::size_t N = ref.vertex_count();
   const Watermark_record& rec = ref.record();
@@ -504,14 +535,13 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
   const Similarity back = fit.similarity.inverse();
   std::vector<double> res = ref.original();
   apply_linear_filter(ref.adjacency(), H, res, 3);
-  double rr = 0.;
   for (std::size_t i = 0; i < N; ++i) {
     const Eigen::Vector3d s = present[i] ? back(Eigen::Vector3d(S[3 * i], S[3 * i + 1], S[3 * i + 2])) : Eigen::Vector3d::Zero();
-    for (int c = 0; c < 3; ++c) {
-      res[3 * i + c] = present[i] ? s[c] - res[3 * i + c] : 0.;
-      rr += res[3 * i + c] * res[3 * i + c];
-    }
+    for (int c = 0; c < 3; ++c) res[3 * i + c] = present[i] ? s[c] - res[3 * i + c] : 0.;
   }
+  clip_residual(res, present, residual_clip);
+  double rr = 0.;
+  for (double r : res) rr += r * r;
   apply_linear_filter(ref.adjacency(), H, res, 3, true);
   // the mark of coordinate c is sum_i delta_ic B_i: least squares (ridge) estimates of the
   // coarse offsets from the filtered fields; then either the noise-adaptive estimates of the
@@ -641,7 +671,7 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
   const internal::Filter_fit fit = internal::choose_filter(ref.adjacency(), ref.original(), in.S, in.present,
                                                            internal::filter_family(o, ref.adjacency().has_border), o.max_steps,
                                                            o.similarity, o.threads);
-  return internal::observe_fitted(ref, in.S, in.present, fit, o.adapt_to_noise, o.outlier_clip);
+  return internal::observe_fitted(ref, in.S, in.present, fit, o.adapt_to_noise, o.outlier_clip, o.residual_clip);
 }
 
 namespace internal {
@@ -905,7 +935,7 @@ Informed_observation observe_matched(const Informed_reference<Kernel>& ref,
   }
   auto [g, cost] = internal::fit_frame(LO, S, present, o.similarity);
   return internal::observe_fitted(ref, S, present, internal::Filter_fit{out.filter, g, cost}, o.adapt_to_noise,
-                                  o.outlier_clip);
+                                  o.outlier_clip, o.residual_clip);
 }
 
 namespace internal {
@@ -944,10 +974,12 @@ Informed_readings observe_readings(const Informed_reference<Kernel>& ref,
     } else {
       search.run(F - t);
       if (families_left.fetch_sub(1, std::memory_order_acq_rel) == 1)
-        r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise, o.outlier_clip);
+        r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise, o.outlier_clip,
+                                      o.residual_clip);
     }
   });
-  if (F == 0) r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise, o.outlier_clip);
+  if (F == 0) r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise, o.outlier_clip,
+                                      o.residual_clip);
   return r;
 }
 

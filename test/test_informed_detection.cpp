@@ -1081,9 +1081,6 @@ TEST_CASE("outlying values are limited, standardised, by a rule blind to the sig
     cgal_wm::internal::clip_outliers(same, spread, c);
     CHECK(same == y);
   }
-  std::vector<double> unmatched = y;
-  cgal_wm::internal::clip_outliers(unmatched, std::vector<double>(3, 1.), 3.);
-  CHECK(unmatched == y);
 
   // What it is for: 240 bits read with the key's signs at the level of unit noise, 10 thrown
   // far off with random signs. Linear, the 10 decide T (z about 1); limited, the 240 do (z
@@ -1140,20 +1137,36 @@ TEST_CASE("outlying values are limited, standardised, by a rule blind to the sig
   CHECK(null.smallest > 1e-6);
 }
 
-TEST_CASE("the detector's outlier limit follows set_outlier_clip()", "[informed][outliers]")
+TEST_CASE("the detector's outlier limits follow set_outlier_clip() and set_residual_clip()", "[informed][outliers]")
 {
   const Marked_head h;
-  const auto positions = noisy_copy(h);
   cgal_wm::Watermark_detector<K> det(h.e, h.marked.record);
   CHECK(det.outlier_clip() == cgal_wm::Informed_detection_options().outlier_clip);
-  cgal_wm::Informed_detection_options limited, linear;
+  CHECK(det.residual_clip() == cgal_wm::Informed_detection_options().residual_clip);
+  // the detector reads `copy` as observe_informed() with `on`, and after `turn_off()` as with
+  // `off`, which must read it differently
+  auto follows = [&](const std::vector<Point>& copy, const cgal_wm::Informed_detection_options& on,
+                     const cgal_wm::Informed_detection_options& off, auto turn_off) {
+    const auto a = cgal_wm::decide_informed(h.marked.record, cgal_wm::observe_informed(h.ref, copy, nullptr, on), "owner");
+    const auto b = cgal_wm::decide_informed(h.marked.record, cgal_wm::observe_informed(h.ref, copy, nullptr, off), "owner");
+    INFO("z on " << a.z << ", off " << b.z);
+    REQUIRE(a.z != b.z);
+    CHECK(det.detect(copy, "owner").informed_z == a.z);
+    turn_off();
+    CHECK(det.detect(copy, "owner").informed_z == b.z);
+  };
+  cgal_wm::Informed_detection_options limited, linear, neither;
   linear.outlier_clip = 0.;
-  const auto a = cgal_wm::decide_informed(h.marked.record, cgal_wm::observe_informed(h.ref, positions, nullptr, limited), "owner");
-  const auto b = cgal_wm::decide_informed(h.marked.record, cgal_wm::observe_informed(h.ref, positions, nullptr, linear), "owner");
-  INFO("z limited " << a.z << ", linear " << b.z);
-  REQUIRE(a.z != b.z);
-  CHECK(det.detect(positions, "owner").informed_z == a.z);
-  det.set_outlier_clip(0.);
+  neither.outlier_clip = 0.;
+  neither.residual_clip = 0.;
+  const auto positions = noisy_copy(h);
+  follows(positions, limited, linear, [&] { det.set_outlier_clip(0.); });
   CHECK(det.outlier_clip() == 0.);
-  CHECK(det.detect(positions, "owner").informed_z == b.z);
+  // under uniform noise the residual limit does not bind, so a few vertices are thrown 2 % of
+  // the diagonal off
+  auto disturbed = positions;
+  for (std::size_t v = 0; v < disturbed.size(); v += 97)
+    disturbed[v] = disturbed[v] + K::Vector_3(0.02 * h.diagonal, -0.01 * h.diagonal, 0.);
+  follows(disturbed, linear, neither, [&] { det.set_residual_clip(0.); });
+  CHECK(det.residual_clip() == 0.);
 }

@@ -160,6 +160,12 @@ public:
   /// Limits them at `c` instead; 0 (or any value that is not positive) keeps them as they are
   /// (not synchronised, like set_extractor()).
   void set_outlier_clip(double c) { outlier_clip_ = c; }
+  /// The informed detector's limit on each vertex's residual, in medians of the residual
+  /// lengths (`Informed_detection_options::residual_clip`). Default 3.
+  double residual_clip() const { return residual_clip_; }
+  /// Limits them at `c` instead; 0 (or any value that is not positive) keeps the residual as
+  /// it is (not synchronised, like set_extractor()).
+  void set_residual_clip(double c) { residual_clip_ = c; }
 
   /// Tests positions in the original's connectivity and vertex order for the watermark of
   /// `key`, at false-positive rate `max_false_positive_rate`. Vertices flagged in `missing`
@@ -329,6 +335,7 @@ private:
     o.threads = extraction_threads_;
     o.adapt_to_noise = noise_adaptive_weights_;
     o.outlier_clip = outlier_clip_;
+    o.residual_clip = residual_clip_;
     const Informed_reference<Kernel>& ref = informed_reference(extraction_threads_);
     // The readings are independent and none depends on its thread count: their tasks share
     // the threads (internal::observe_readings()).
@@ -406,6 +413,7 @@ private:
   unsigned extraction_threads_ = 1;
   bool noise_adaptive_weights_ = true;
   double outlier_clip_ = Informed_detection_options().outlier_clip;
+  double residual_clip_ = Informed_detection_options().residual_clip;
   std::shared_ptr<Informed_cache> informed_ = std::make_shared<Informed_cache>();
 };
 

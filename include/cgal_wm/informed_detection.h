@@ -55,6 +55,7 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/assertions.h>
 
 #include <Eigen/Dense>
 
@@ -462,6 +463,7 @@ Eigen::VectorXd bit_values(const Watermark_record& rec, const std::vector<Bit_sl
 // residual_clip); a function of the residual alone.
 inline void clip_residual(std::vector<double>& res, const std::vector<char>& present, double c)
 {
+  CGAL_precondition(res.size() == 3 * present.size());
   if (!(c > 0.)) return;
   const std::size_t N = present.size();
   std::vector<double> length(N, 0.), lengths;
@@ -470,33 +472,34 @@ inline void clip_residual(std::vector<double>& res, const std::vector<char>& pre
     length[i] = std::sqrt(res[3 * i] * res[3 * i] + res[3 * i + 1] * res[3 * i + 1] + res[3 * i + 2] * res[3 * i + 2]);
     lengths.push_back(length[i]);
   }
-  if (lengths.empty()) return;
-  const auto middle = lengths.begin() + std::ptrdiff_t(lengths.size() / 2);
-  std::nth_element(lengths.begin(), middle, lengths.end());
-  const double limit = c * *middle;
+  const double limit = c * median_of(std::move(lengths));
   for (std::size_t i = 0; i < N; ++i)
     if (present[i] && length[i] > limit)
       for (int k = 0; k < 3; ++k) res[3 * i + std::size_t(k)] *= limit / length[i];
 }
 
-// Limits the values y_k, each standardised by `spread` (the standard deviation of its noise up
-// to a common factor, one per value), to c times the median of the non-zero standardised
-// magnitudes (Informed_detection_options::outlier_clip), for c > 0: y_k becomes
-// spread_k clamp(y_k / spread_k, -L, L). The limit depends on |y| and the spreads alone,
-// never on a key's signs.
-inline void clip_outliers(std::vector<double>& y, const std::vector<double>& spread, double c)
+// Limits the values y_k, each standardised by `spread[k]` (the standard deviation of its
+// noise up to a common factor; `spread` holds y.size() values), to c times the median of the
+// non-zero standardised magnitudes (Informed_detection_options::outlier_clip), for c > 0:
+// y_k becomes spread_k clamp(y_k / spread_k, -L, L). The limit depends on |y| and the spreads
+// alone, never on a key's signs.
+inline void clip_outliers(std::vector<double>& y, const double* spread, double c)
 {
-  if (!(c > 0.) || spread.size() != y.size()) return;
+  if (!(c > 0.)) return;
   std::vector<double> magnitude;
   magnitude.reserve(y.size());
   for (std::size_t k = 0; k < y.size(); ++k)
     if (y[k] != 0. && spread[k] > 0.) magnitude.push_back(std::abs(y[k]) / spread[k]);
   if (magnitude.empty()) return;
-  const auto middle = magnitude.begin() + std::ptrdiff_t(magnitude.size() / 2);
-  std::nth_element(magnitude.begin(), middle, magnitude.end());
-  const double limit = c * *middle;
+  const double limit = c * median_of(std::move(magnitude));
   for (std::size_t k = 0; k < y.size(); ++k)
     if (spread[k] > 0.) y[k] = spread[k] * std::clamp(y[k] / spread[k], -limit, limit);
+}
+
+inline void clip_outliers(std::vector<double>& y, const std::vector<double>& spread, double c)
+{
+  CGAL_precondition(spread.size() == y.size());
+  clip_outliers(y, spread.data(), c);
 }
 
 } // namespace internal
@@ -520,7 +523,7 @@ namespace internal {
 template <typename Kernel>
 Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const std::vector<double>& S,
                                     const std::vector<char>& present, const Filter_fit& fit,
-                                    bool adapt_to_noise, double outlier_clip, double residual_clip)
+                                    const Informed_detection_options& o)
 {
   const std::size_t N = ref.vertex_count();
   const Watermark_record& rec = ref.record();
@@ -539,7 +542,7 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
     const Eigen::Vector3d s = present[i] ? back(Eigen::Vector3d(S[3 * i], S[3 * i + 1], S[3 * i + 2])) : Eigen::Vector3d::Zero();
     for (int c = 0; c < 3; ++c) res[3 * i + c] = present[i] ? s[c] - res[3 * i + c] : 0.;
   }
-  clip_residual(res, present, residual_clip);
+  clip_residual(res, present, o.residual_clip);
   double rr = 0.;
   for (double r : res) rr += r * r;
   apply_linear_filter(ref.adjacency(), H, res, 3, true);
@@ -570,7 +573,7 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
   const Eigen::MatrixXd& J = ref.coarse_response();
   const Eigen::MatrixXd fitted = solver.solve(corr);
   const Eigen::MatrixXd e = J * fitted, var = J * solver.solve(J.transpose());
-  if (adapt_to_noise && M > 0) {
+  if (o.adapt_to_noise && M > 0) {
     // per coordinate, the bits' estimates e with covariance noise J K J^T (K the inverse
     // normal matrix); the noise from what the fit of the 3M offsets leaves
     const double rss = std::max(0., rr - 2. * (fitted.array() * corr.array()).sum() +
@@ -600,7 +603,7 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
         out.y.push_back(present[rec.marked[j].vertex] ? y[j][c] : 0.);
         spreads.push_back(sd[j][c]);
       }
-    clip_outliers(out.y, spreads, outlier_clip);
+    clip_outliers(out.y, spreads, o.outlier_clip);
     return out;
   }
   std::vector<double> spreads; // of a_k e_k / v_k: a_k / sqrt(v_k)
@@ -613,7 +616,7 @@ Informed_observation observe_fitted(const Informed_reference<Kernel>& ref, const
       spreads.push_back(v > 0. ? rec.marked[j].min_edge / std::sqrt(v) : 0.);
     }
   }
-  clip_outliers(out.y, spreads, outlier_clip);
+  clip_outliers(out.y, spreads, o.outlier_clip);
   return out;
 }
 
@@ -671,7 +674,7 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
   const internal::Filter_fit fit = internal::choose_filter(ref.adjacency(), ref.original(), in.S, in.present,
                                                            internal::filter_family(o, ref.adjacency().has_border), o.max_steps,
                                                            o.similarity, o.threads);
-  return internal::observe_fitted(ref, in.S, in.present, fit, o.adapt_to_noise, o.outlier_clip, o.residual_clip);
+  return internal::observe_fitted(ref, in.S, in.present, fit, o);
 }
 
 namespace internal {
@@ -785,9 +788,8 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
   for (const auto& f : feet)
     if (f) distances.push_back(std::abs(f->distance));
   if (M == 0 || distances.empty()) return out;
-  std::nth_element(distances.begin(), distances.begin() + std::ptrdiff_t(distances.size() / 2), distances.end());
   // no cut when most points lie exactly on the original (part of the copy is unmarked)
-  const double median = distances[distances.size() / 2];
+  const double median = internal::median_of(std::move(distances));
   const double cut = o.surface_outlier_factor > 0. && median > 0. ? o.surface_outlier_factor * median
                                                                   : std::numeric_limits<double>::infinity();
   // responses, M per fine vertex
@@ -863,7 +865,8 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
         },
         dof > 0. ? rss / dof : 0., &spread);
     for (std::size_t k = 0; k < slots.size(); ++k) out.y[k] = v[Eigen::Index(k)];
-    internal::clip_outliers(out.y, std::vector<double>(spread.data(), spread.data() + spread.size()), o.outlier_clip);
+    CGAL_assertion(std::size_t(spread.size()) == out.y.size());
+    internal::clip_outliers(out.y, spread.data(), o.outlier_clip);
     return out;
   }
   // white-noise weights: var(e_jc) = J_j K_cc J_j^T
@@ -934,8 +937,7 @@ Informed_observation observe_matched(const Informed_reference<Kernel>& ref,
     present[i] = d > 0 && distances[i] <= 0.5 * sum / double(d) && std::isfinite(S[3 * i] + S[3 * i + 1] + S[3 * i + 2]);
   }
   auto [g, cost] = internal::fit_frame(LO, S, present, o.similarity);
-  return internal::observe_fitted(ref, S, present, internal::Filter_fit{out.filter, g, cost}, o.adapt_to_noise,
-                                  o.outlier_clip, o.residual_clip);
+  return internal::observe_fitted(ref, S, present, internal::Filter_fit{out.filter, g, cost}, o);
 }
 
 namespace internal {
@@ -974,12 +976,10 @@ Informed_readings observe_readings(const Informed_reference<Kernel>& ref,
     } else {
       search.run(F - t);
       if (families_left.fetch_sub(1, std::memory_order_acq_rel) == 1)
-        r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise, o.outlier_clip,
-                                      o.residual_clip);
+        r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o);
     }
   });
-  if (F == 0) r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o.adapt_to_noise, o.outlier_clip,
-                                      o.residual_clip);
+  if (F == 0) r.resampled = observe_fitted(ref, in.S, in.present, search.result(), o);
   return r;
 }
 

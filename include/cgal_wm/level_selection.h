@@ -13,6 +13,7 @@
 #include <cgal_wm/pyramid.h>
 #include <cgal_wm/random.h>
 #include <cgal_wm/record.h>
+#include <cgal_wm/statistics.h>
 
 #include <algorithm>
 #include <cmath>
@@ -222,9 +223,7 @@ inline std::vector<std::size_t> weak_responders(const std::vector<double>& own_r
 {
   std::vector<std::size_t> weak;
   if (own_response.empty()) return weak;
-  std::vector<double> sorted = own_response;
-  std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2), sorted.end());
-  const double limit = defaults::weak_response_fraction * sorted[sorted.size() / 2];
+  const double limit = defaults::weak_response_fraction * internal::median_of(own_response);
   for (std::size_t j = 0; j < own_response.size(); ++j)
     if (own_response[j] < limit) weak.push_back(j);
   return weak;

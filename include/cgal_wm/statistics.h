@@ -130,6 +130,16 @@ inline std::vector<double> log_fair_binomial(std::size_t m)
   return lp;
 }
 
+/// The median of `values` (the upper one of an even count: element size/2 in sorted order);
+/// 0 for no values. Takes them by value, as it reorders them.
+inline double median_of(std::vector<double> values)
+{
+  if (values.empty()) return 0.;
+  const auto middle = values.begin() + std::ptrdiff_t(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
 } // namespace internal
 
 /// \ingroup cgal_wm_statistics

@@ -368,9 +368,10 @@ TEST_CASE("the informed and combined p-values keep their promise on unmarked att
       std::size_t informed_low = 0, combined_low = 0, combined_tenth = 0;
       double smallest = 1.;
       cgal_wm::Keyed_generator g(std::uint64_t(4242));
+      const cgal_wm::Rademacher_tail null(obs.y);
       for (std::size_t t = 0; t < trials; ++t) {
         const std::string key = "k" + std::to_string(g.next());
-        const double pi = cgal_wm::decide_informed(marked.record, obs, key).p_value;
+        const double pi = cgal_wm::decide_informed(marked.record, obs, null, key).p_value;
         const double pc = cgal_wm::combined_p_value(cgal_wm::decide_watermark(extracted, marked.record, key).p_value, pi);
         informed_low += pi <= 0.01;
         combined_low += pc <= 0.01;

@@ -143,13 +143,33 @@ Null_run null_run(const cgal_wm::Watermark_record& record, const cgal_wm::Inform
   Null_run r;
   std::size_t low = 0;
   cgal_wm::Keyed_generator g(seed);
+  const cgal_wm::Rademacher_tail null(obs.y);
   for (int t = 0; t < 1000; ++t) {
-    const double pv = cgal_wm::decide_informed(record, obs, "random key " + std::to_string(g.next())).p_value;
+    const double pv = cgal_wm::decide_informed(record, obs, null, "random key " + std::to_string(g.next())).p_value;
     low += pv <= 0.01;
     r.smallest = std::min(r.smallest, pv);
   }
   r.rate_below_001 = double(low) / 1000.;
   return r;
+}
+
+// `n` draws of sum_k w_k y_k with fair random signs w_k, sorted, and the share of them at or
+// above t: the Monte-Carlo reference of the Rademacher tails.
+std::vector<double> sorted_random_sums(const std::vector<double>& y, std::size_t n, std::mt19937_64& gen)
+{
+  std::vector<double> sums(n);
+  std::bernoulli_distribution coin;
+  for (auto& s : sums) {
+    s = 0.;
+    for (double v : y) s += coin(gen) ? v : -v;
+  }
+  std::sort(sums.begin(), sums.end());
+  return sums;
+}
+
+double share_at_or_above(const std::vector<double>& sorted, double t)
+{
+  return double(sorted.end() - std::lower_bound(sorted.begin(), sorted.end(), t)) / double(sorted.size());
 }
 
 } // namespace
@@ -191,19 +211,13 @@ TEST_CASE("weighted Rademacher tails: exact enumeration, bounds above it, Monte-
   // Monte-Carlo with 250 weights of very unequal sizes: no empirical tail above the bound
   std::vector<double> y(250);
   for (std::size_t k = 0; k < y.size(); ++k) y[k] = std::exp(2. * normal(gen));
-  std::vector<double> sums(200000);
-  std::bernoulli_distribution coin;
-  for (auto& s : sums) {
-    s = 0.;
-    for (double v : y) s += coin(gen) ? v : -v;
-  }
-  std::sort(sums.begin(), sums.end());
+  const std::vector<double> sums = sorted_random_sums(y, 200000, gen);
   double sd = 0.;
   for (double v : y) sd += v * v;
   sd = std::sqrt(sd);
   for (double z : {0.5, 1., 2., 3., 3.5}) {
     const double t = z * sd;
-    const double freq = double(sums.end() - std::lower_bound(sums.begin(), sums.end(), t)) / double(sums.size());
+    const double freq = share_at_or_above(sums, t);
     const double c = cgal_wm::rademacher_tail_chernoff(y, t);
     INFO("z " << z << ": empirical " << freq << ", Chernoff " << c);
     // 4 binomial standard errors of slack for the sampling error of the empirical tail
@@ -234,6 +248,103 @@ TEST_CASE("weighted Rademacher tails: erasures and degenerate input", "[statisti
   double binom = 0.;
   for (int k = 0; k <= 3; ++k) binom += std::exp(std::lgamma(21.) - std::lgamma(k + 1.) - std::lgamma(21. - k)) / std::exp2(20.);
   CHECK(cgal_wm::rademacher_tail_exact(ones, 14.) == Approx(binom));
+}
+
+TEST_CASE("weighted Rademacher tails: the lattice bound lies above the exact tail and close to it",
+          "[statistics][rademacher]")
+{
+  std::mt19937_64 gen(11);
+  std::normal_distribution<double> normal;
+  // 17 to 22 weights, Gaussian and very unequal: exact enumeration against the lattice's
+  // bracket, on a grid of thresholds and at sums the signs reach
+  for (std::size_t K : {17u, 19u, 22u}) {
+    for (int spread : {0, 1}) {
+      std::vector<double> y(K);
+      for (auto& v : y) v = spread ? std::exp(1.5 * normal(gen)) * (normal(gen) < 0. ? -1. : 1.) : normal(gen);
+      const cgal_wm::Rademacher_tail tail(y);
+      REQUIRE(tail.has_lattice());
+      REQUIRE(tail.weights() == K);
+      double total = 0.;
+      for (double v : y) total += std::abs(v);
+      std::vector<double> thresholds;
+      for (double t = -0.2 * total; t <= 1.05 * total; t += total / 53.) thresholds.push_back(t);
+      std::bernoulli_distribution coin;
+      for (int r = 0; r < 20; ++r) {
+        double s = 0.;
+        for (double v : y) s += coin(gen) ? v : -v;
+        thresholds.push_back(s);
+      }
+      for (double t : thresholds) {
+        const double exact = cgal_wm::rademacher_tail_exact(y, t);
+        INFO("K " << K << " spread " << spread << " t " << t << ": exact " << exact << ", lattice ["
+                  << tail.lattice_lower_bound(t) << ", " << tail.lattice_bound(t) << "]");
+        CHECK(tail.lattice_bound(t) >= exact);
+        CHECK(tail.lattice_lower_bound(t) <= exact);
+        CHECK(tail.p_value(t) >= exact);
+        CHECK(tail.p_value(t) == std::min(tail.lattice_bound(t), cgal_wm::rademacher_tail_chernoff(y, t)));
+        CHECK(tail.p_value(t) == cgal_wm::rademacher_p_value(y, t));
+      }
+    }
+  }
+  // equal weights: the sign test's binomial, which the lattice bound holds exactly; 40 weights,
+  // T = 40 - 2 j (j signs wrong)
+  {
+    const std::vector<double> ones(40, 1.);
+    const cgal_wm::Rademacher_tail tail(ones);
+    double binom = 0.;
+    for (int j = 0; j <= 10; ++j) {
+      binom += std::exp(std::lgamma(41.) - std::lgamma(j + 1.) - std::lgamma(41. - j)) / std::exp2(40.);
+      INFO("j " << j);
+      CHECK(tail.lattice_bound(40. - 2. * j) == Approx(binom).epsilon(1e-9));
+      // the lower bound rounds the threshold up, past the atom at t itself
+      CHECK(tail.lattice_lower_bound(40. - 2. * j) <= binom);
+    }
+  }
+  // 250 Gaussian weights (the informed detector's usual count): the bracket is narrow where
+  // decisions are made, and the p-value a tenth of the Chernoff bound there
+  std::vector<double> y(250);
+  for (auto& v : y) v = normal(gen);
+  double sd = 0.;
+  for (double v : y) sd += v * v;
+  sd = std::sqrt(sd);
+  const cgal_wm::Rademacher_tail tail(y);
+  REQUIRE(tail.has_lattice());
+  for (double z : {3., 4., 5., 6.}) {
+    const double t = z * sd, c = cgal_wm::rademacher_tail_chernoff(y, t);
+    INFO("z " << z << ": lattice [" << tail.lattice_lower_bound(t) << ", " << tail.lattice_bound(t) << "], Chernoff "
+              << c);
+    CHECK(tail.lattice_bound(t) <= 1.5 * tail.lattice_lower_bound(t));
+    CHECK(tail.p_value(t) <= c / 5.);
+  }
+  // very unequal weights, and a lattice too small for the default step: still above the
+  // Monte-Carlo tail, and above the lower bound of the full lattice
+  for (auto& v : y) v = std::exp(2. * normal(gen));
+  const cgal_wm::Rademacher_tail wide(y), coarse(y, 4000);
+  REQUIRE(coarse.lattice_step() > wide.lattice_step());
+  const std::vector<double> sums = sorted_random_sums(y, 200000, gen);
+  sd = 0.;
+  for (double v : y) sd += v * v;
+  sd = std::sqrt(sd);
+  for (double z : {0.5, 1., 2., 3., 3.5}) {
+    const double t = z * sd, freq = share_at_or_above(sums, t);
+    INFO("z " << z << ": empirical " << freq << ", lattice " << wide.lattice_bound(t) << ", coarse "
+              << coarse.lattice_bound(t));
+    for (double b : {wide.p_value(t), coarse.p_value(t)})
+      CHECK(freq <= b + 4. * std::sqrt(b * (1. - b) / double(sums.size())));
+    CHECK(coarse.lattice_bound(t) >= wide.lattice_lower_bound(t));
+  }
+  // above 1000 weights no lattice: the Chernoff bound
+  std::vector<double> many(1001);
+  for (auto& v : many) v = normal(gen);
+  const cgal_wm::Rademacher_tail big(many);
+  CHECK_FALSE(big.has_lattice());
+  CHECK(big.p_value(80.) == cgal_wm::rademacher_tail_chernoff(many, 80.));
+  // at most 16 weights: the exact tail
+  const std::vector<double> few{0.3, -1.2, 0.7, 2.0, -0.1, 0.05, 1.5};
+  const cgal_wm::Rademacher_tail small(few);
+  CHECK_FALSE(small.has_lattice());
+  for (double t : {-1., 0.2, 1., 2.5, 4., 5.85, 6.})
+    CHECK(small.p_value(t) == cgal_wm::rademacher_tail_exact(few, t));
 }
 
 TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of the attacker's filter",
@@ -423,6 +534,15 @@ TEST_CASE("informed detection: the marked copy, wrong keys, the unmarked origina
   CHECK(part.erased > 0);
   CHECK(part.detected);
   CHECK(part.statistic == Approx(cgal_wm::detect_informed(ref, marked.positions, "owner", &missing).statistic));
+  // a null tail prepared once decides as the overload that builds it, and one of other values
+  // is refused
+  const auto obs = cgal_wm::observe_informed(ref, marked.positions, &missing);
+  const cgal_wm::Rademacher_tail null(obs.y);
+  for (const std::string key : {"owner", "someone else", "a third"})
+    CHECK(cgal_wm::decide_informed(marked.record, obs, null, key).p_value ==
+          cgal_wm::decide_informed(marked.record, obs, key).p_value);
+  CHECK_THROWS_AS(cgal_wm::decide_informed(marked.record, obs, cgal_wm::Rademacher_tail(std::vector<double>{1., 2.}), "owner"),
+                  cgal_wm::Mismatch_error);
 }
 
 TEST_CASE("informed detection is calibrated on unmarked attacked copies (1,000 keys each)", "[informed][calibration]")

@@ -411,10 +411,12 @@ TEST_CASE("a marked copy given as a point set is detected at a surface RMS of 1e
       std::size_t low = 0;
       double smallest = 1.;
       cgal_wm::Keyed_generator g(std::uint64_t(2039));
+      const cgal_wm::Rademacher_tail matched_null(matched.y), surface_null(surface.y);
       for (int t = 0; t < 1000; ++t) {
         const std::string key = "random key " + std::to_string(g.next());
-        const double pv = std::min(1., 2. * std::min(cgal_wm::decide_informed(marked.record, matched, key).p_value,
-                                                     cgal_wm::decide_informed(marked.record, surface, key).p_value));
+        const double pv =
+            std::min(1., 2. * std::min(cgal_wm::decide_informed(marked.record, matched, matched_null, key).p_value,
+                                       cgal_wm::decide_informed(marked.record, surface, surface_null, key).p_value));
         low += pv <= 0.01;
         smallest = std::min(smallest, pv);
       }

@@ -161,8 +161,9 @@ struct Informed_detection_result {
   double energy = 0.;     ///< sum_k y_k^2
   /// T / sqrt(energy): information only; the p-value comes from the Rademacher tail.
   double z = 0.;
-  /// Conservative P(T >= statistic | y) for a suspect without these signs (exact for at most
-  /// 16 non-zero y_k, the Chernoff bound otherwise).
+  /// Conservative P(T >= statistic | y) for a suspect without these signs
+  /// (`Rademacher_tail::p_value()`: exact for at most 16 non-zero y_k, else the smaller of
+  /// the Chernoff and lattice bounds).
   double p_value = 1.;
   double max_false_positive_rate = 1e-6; ///< the decision rate
   bool detected = false;                 ///< `p_value <= max_false_positive_rate`
@@ -986,17 +987,24 @@ Informed_readings observe_readings(const Informed_reference<Kernel>& ref,
 } // namespace internal
 
 /// \ingroup cgal_wm_informed
-/// The decision on an observation for `key`: T, its conservative p-value, the soft values and,
-/// when `record` carries a text, the message decoded from them. Costs O(bits) (plus the
-/// Viterbi decoder for a message), so one observation serves any number of keys.
-/// \pre `obs` was observed with an `Informed_reference` of `record`; else `Mismatch_error`.
+/// The decision on an observation for `key`, with the null tail of its values prepared once
+/// (`Rademacher_tail(obs.y)`), so that deciding for many keys costs O(bits) each (plus the
+/// Viterbi decoder when `record` carries a text): T, its conservative p-value, the soft
+/// values and the decoded message.
+/// \pre `obs` was observed with an `Informed_reference` of `record` and `null` was built
+///   from `obs.y`; else `Mismatch_error`.
 inline Informed_detection_result decide_informed(const Watermark_record& record, const Informed_observation& obs,
-                                                 const std::string& key,
+                                                 const Rademacher_tail& null, const std::string& key,
                                                  double max_false_positive_rate = 1e-6)
 {
   if (obs.y.size() != record.bits)
     throw Mismatch_error("cgal_wm: the observation has " + std::to_string(obs.y.size()) + " values for " +
                          std::to_string(record.bits) + " watermark bits");
+  const auto nonzero = std::size_t(
+      std::count_if(obs.y.begin(), obs.y.end(), [](double v) { return std::isfinite(v) && v != 0.; }));
+  if (null.weights() != nonzero)
+    throw Mismatch_error("cgal_wm: the null tail has " + std::to_string(null.weights()) +
+                         " weights for an observation of " + std::to_string(nonzero) + " non-zero values");
   Informed_detection_result r;
   r.max_false_positive_rate = max_false_positive_rate;
   r.filter = obs.filter;
@@ -1010,7 +1018,7 @@ inline Informed_detection_result decide_informed(const Watermark_record& record,
     (obs.y[k] != 0. ? r.bits : r.erased) += 1;
   }
   r.z = r.energy > 0. ? r.statistic / std::sqrt(r.energy) : 0.;
-  r.p_value = rademacher_p_value(obs.y, r.statistic);
+  r.p_value = null.p_value(r.statistic);
   r.detected = r.p_value <= max_false_positive_rate;
   r.soft = obs.y;
   if (scale > 0.)
@@ -1022,6 +1030,19 @@ inline Informed_detection_result decide_informed(const Watermark_record& record,
     if (msg.valid) r.message = msg.text;
   }
   return r;
+}
+
+/// \ingroup cgal_wm_informed
+/// The decision on an observation for `key`: T, its conservative p-value, the soft values and,
+/// when `record` carries a text, the message decoded from them. Builds the null tail of the
+/// values (`Rademacher_tail`, about 2 ms for 250 bits); for many keys on one observation, build
+/// it once and use the overload that takes it.
+/// \pre `obs` was observed with an `Informed_reference` of `record`; else `Mismatch_error`.
+inline Informed_detection_result decide_informed(const Watermark_record& record, const Informed_observation& obs,
+                                                 const std::string& key,
+                                                 double max_false_positive_rate = 1e-6)
+{
+  return decide_informed(record, obs, Rademacher_tail(obs.y), key, max_false_positive_rate);
 }
 
 /// \ingroup cgal_wm_informed

@@ -5,8 +5,9 @@
 /// \file rademacher_tails.h
 /// Upper tails of a weighted Rademacher sum `T = sum_k w_k y_k` (fair independent signs
 /// `w_k`, fixed weights `y_k`): the null distribution of the informed detector's statistic.
-/// Three bounds of increasing cost and sharpness (Hoeffding, Chernoff, exact enumeration) and
-/// the conservative p-value detection uses. Part of the statistics group (statistics.h).
+/// Bounds of increasing cost and sharpness (Hoeffding, Chernoff, a lattice bound, exact
+/// enumeration) and the conservative p-value detection uses (`Rademacher_tail`). Part of the
+/// statistics group (statistics.h).
 
 #include <cgal_wm/exceptions.h>
 
@@ -112,13 +113,183 @@ inline double rademacher_tail_exact(const std::vector<double>& y, double t)
 }
 
 /// \ingroup cgal_wm_statistics
+/// The upper tail of a weighted Rademacher sum `T = sum_k w_k y_k` (fair independent signs
+/// `w_k`) for weights `y` fixed once and any number of thresholds: one construction serves the
+/// decisions for every key read from one observation.
+///
+/// `p_value(t)` is a provably conservative p-value, never a Gaussian approximation:
+/// - for at most 16 non-zero weights, the exact tail (the 2^K sums are enumerated once);
+/// - for 17 to 1000, the smaller of the Chernoff bound (`rademacher_tail_chernoff()`) and the
+///   lattice bound (`lattice_bound()`). Where decisions are made (z from 4 to 6) the lattice
+///   bound exceeds the exact tail by at most 25–40 % (`lattice_lower_bound()` brackets it),
+///   while the Chernoff bound is 9 to 13 times larger (100 to 1000 Gaussian weights);
+/// - above 1000, the Chernoff bound.
+///
+/// *The lattice bound.* Each `|y_k|` is rounded to the nearest multiple `m_k d` of a step `d`,
+/// with remainder `r_k`. With `e_k = w_k sign(y_k)`, again fair independent signs,
+/// `T = d sum_k e_k m_k + sum_k e_k r_k <= d S + R` for every sign pattern, where
+/// `S = sum_k e_k m_k` and `R = sum_k |r_k|`. So `P(T >= t) <= P(S >= (t - R) / d)`, and the
+/// distribution of the integer sum S is computed exactly, by dynamic programming over the
+/// subset sums of the `m_k`. The step is `0.1 sqrt(sum_k y_k^2) / K`, coarser if the sums
+/// would take more than `max_cells` cells. The rounding then costs about 0.025 in z.
+/// Every cell's probability is a multiple of `2^-K`, which a double holds exactly above
+/// `2^-1022`: hence the limit of 1000 weights. The summation error, at most
+/// `(K + M + 1)` units in the last place (M the largest S), is added back, as is a margin of
+/// 10^-9 of the lattice's span on the threshold, so that rounding never makes the bound smaller.
+///
+/// Zero and non-finite weights are erasures, as in the other bounds. Costs: construction
+/// O(K M) time and O(M) memory (M at most `max_cells`; 250 weights take about 2 ms, 1000 about
+/// 40 ms),
+/// `p_value()` O(K) for the Chernoff bound and O(1) for the lattice.
+class Rademacher_tail
+{
+public:
+  /// Default largest lattice: 2^18 cells (2 MiB).
+  static constexpr std::size_t default_max_cells = std::size_t(1) << 18;
+  /// The most weights the lattice bound is computed for (see the class documentation).
+  static constexpr std::size_t max_lattice_weights = 1000;
+
+  /// Prepares the tail of the weights `y`.
+  /// \pre `max_cells` is at least twice the number of non-zero weights; else the lattice
+  ///   bound is not built and `p_value()` is the Chernoff bound.
+  explicit Rademacher_tail(const std::vector<double>& y, std::size_t max_cells = default_max_cells)
+  {
+    for (double v : y)
+      if (std::isfinite(v) && v != 0.) weights_.push_back(v);
+    const std::size_t K = weights_.size();
+    if (K == 0) return;
+    if (K <= 16) {
+      build_sums();
+      return;
+    }
+    if (K <= max_lattice_weights && max_cells >= 2 * K) build_lattice(max_cells);
+  }
+
+  /// Number of non-zero weights K.
+  std::size_t weights() const { return weights_.size(); }
+  /// Whether the lattice bound was built (17 to 1000 weights).
+  bool has_lattice() const { return !tail_.empty(); }
+  /// The lattice step d (0 without a lattice).
+  double lattice_step() const { return step_; }
+  /// The rounding slack R = sum_k |r_k| (0 without a lattice).
+  double lattice_slack() const { return slack_; }
+
+  /// The conservative p-value `P(T >= t)` of the class documentation; 1 when every weight is
+  /// 0.
+  double p_value(double t) const
+  {
+    if (weights_.empty()) return 1.;
+    if (!sums_.empty()) {
+      const double limit = t - 1e-12 * total_;
+      const auto hits = std::size_t(sums_.end() - std::lower_bound(sums_.begin(), sums_.end(), limit));
+      return double(hits) / double(sums_.size());
+    }
+    const double c = rademacher_tail_chernoff(weights_, t);
+    return has_lattice() ? std::min(c, lattice_bound(t)) : c;
+  }
+
+  /// The lattice bound `P(S >= (t - R) / d)` alone (1 without a lattice).
+  double lattice_bound(double t) const
+  {
+    if (!has_lattice()) return 1.;
+    const std::size_t M = tail_.size() - 2;
+    // S = 2U - M with U the sum of the m_k whose sign is +1; the cut is lowered by the margin
+    const double s = (t - slack_) / step_;
+    const double cut = 0.5 * (s + double(M)) - 1e-9 * (double(M) + std::abs(s) + 1.);
+    if (!(cut > 0.)) return 1.;
+    if (cut > double(M)) return 0.;
+    return std::min(1., tail_[std::size_t(std::ceil(cut))] * inflation_);
+  }
+
+  /// A lower bound on the same tail, `P(S >= (t + R) / d)`, for information: how close
+  /// `p_value()` is to the exact tail (0 without a lattice).
+  double lattice_lower_bound(double t) const
+  {
+    if (!has_lattice()) return 0.;
+    const std::size_t M = tail_.size() - 2;
+    const double s = (t + slack_) / step_;
+    const double cut = 0.5 * (s + double(M)) + 1e-9 * (double(M) + std::abs(s) + 1.);
+    if (!(cut > 0.)) return 1.;
+    if (cut > double(M)) return 0.;
+    return tail_[std::size_t(std::ceil(cut))] / inflation_;
+  }
+
+private:
+  void build_sums()
+  {
+    sums_.assign(1, 0.);
+    for (double v : weights_) {
+      total_ += std::abs(v);
+      const std::size_t n = sums_.size();
+      sums_.resize(2 * n);
+      for (std::size_t i = 0; i < n; ++i) {
+        sums_[n + i] = sums_[i] - v;
+        sums_[i] += v;
+      }
+    }
+    std::sort(sums_.begin(), sums_.end());
+  }
+
+  void build_lattice(std::size_t max_cells)
+  {
+    const std::size_t K = weights_.size();
+    double energy = 0.;
+    for (double v : weights_) {
+      energy += v * v;
+      total_ += std::abs(v);
+    }
+    step_ = 0.1 * std::sqrt(energy) / double(K);
+    // M <= total / d + K / 2 < max_cells
+    if (total_ / step_ + double(K) > double(max_cells)) step_ = total_ / double(max_cells - K);
+    std::vector<std::size_t> m(K);
+    std::size_t M = 0;
+    for (std::size_t k = 0; k < K; ++k) {
+      const double a = std::abs(weights_[k]);
+      m[k] = std::size_t(std::llround(a / step_));
+      slack_ += std::abs(a - step_ * double(m[k]));
+      M += m[k];
+    }
+    // p[u] = P(U = u) over the weights added so far, U the sum of the m_k included (sign +1)
+    std::vector<double> p(M + 2, 0.);
+    p[0] = 1.;
+    std::size_t top = 0;
+    for (std::size_t w : m) {
+      top += w;
+      for (std::size_t u = top; u >= w; --u) {
+        p[u] = 0.5 * (p[u] + p[u - w]);
+        if (u == w) break;
+      }
+      for (std::size_t u = 0; u < w; ++u) p[u] *= 0.5;
+    }
+    // P(U >= u), summed from the top so that the small tail terms are added first
+    for (std::size_t u = M + 1; u-- > 0;) p[u] += p[u + 1];
+    tail_ = std::move(p);
+    inflation_ = 1. + 2. * double(K + M + 1) * std::numeric_limits<double>::epsilon();
+  }
+
+  std::vector<double> weights_; // the non-zero finite weights
+  double total_ = 0.;           // sum |y_k|
+  std::vector<double> sums_;    // at most 16 weights: the 2^K sums, sorted
+  std::vector<double> tail_;    // the lattice: P(U >= u) for u = 0..M+1
+  double step_ = 0., slack_ = 0., inflation_ = 1.;
+};
+
+/// \ingroup cgal_wm_statistics
+/// The lattice bound of `Rademacher_tail` for one threshold: `Rademacher_tail(y).lattice_bound(t)`
+/// (1 when there are fewer than 17 or more than 1000 non-zero weights).
+inline double rademacher_tail_lattice(const std::vector<double>& y, double t)
+{
+  return Rademacher_tail(y).lattice_bound(t);
+}
+
+/// \ingroup cgal_wm_statistics
 /// A provably conservative p-value of `t` for the weighted Rademacher sum with weights `y`:
-/// the exact tail when at most 16 weights are non-zero, the Chernoff bound
-/// (`rademacher_tail_chernoff()`) otherwise. Never a Gaussian approximation.
+/// `Rademacher_tail(y).p_value(t)` (the exact tail for at most 16 non-zero weights, else the
+/// smaller of the Chernoff and lattice bounds). Never a Gaussian approximation. For many
+/// thresholds on the same weights, build one `Rademacher_tail`.
 inline double rademacher_p_value(const std::vector<double>& y, double t)
 {
-  const auto k = std::count_if(y.begin(), y.end(), [](double v) { return std::isfinite(v) && v != 0.; });
-  return k <= 16 ? rademacher_tail_exact(y, t) : rademacher_tail_chernoff(y, t);
+  return Rademacher_tail(y).p_value(t);
 }
 
 } // namespace cgal_wm

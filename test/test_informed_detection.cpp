@@ -333,6 +333,19 @@ TEST_CASE("weighted Rademacher tails: the lattice bound lies above the exact tai
       CHECK(freq <= b + 4. * std::sqrt(b * (1. - b) / double(sums.size())));
     CHECK(coarse.lattice_bound(t) >= wide.lattice_lower_bound(t));
   }
+  // the lattice is built on the weights divided by the largest: scaled by 2^-1000 or 2^1000
+  // (exactly, as powers of two), every bound is the same
+  for (double f : {std::ldexp(1., -1000), std::ldexp(1., 1000)}) {
+    std::vector<double> scaled = y;
+    for (auto& v : scaled) v *= f;
+    const cgal_wm::Rademacher_tail far(scaled);
+    REQUIRE(far.has_lattice());
+    for (double z : {1., 3., 5.}) {
+      INFO("factor " << f << ", z " << z);
+      CHECK(far.lattice_bound(z * sd * f) == wide.lattice_bound(z * sd));
+      CHECK(far.p_value(z * sd * f) == wide.p_value(z * sd));
+    }
+  }
   // above 1000 weights no lattice: the Chernoff bound
   std::vector<double> many(1001);
   for (auto& v : many) v = normal(gen);

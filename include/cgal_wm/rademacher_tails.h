@@ -137,7 +137,9 @@ inline double rademacher_tail_exact(const std::vector<double>& y, double t)
 /// `(K + M + 1)` units in the last place (M the largest S), is added back, as is a margin of
 /// 10^-9 of the lattice's span on the threshold, so that rounding never makes the bound smaller.
 ///
-/// Zero and non-finite weights are erasures, as in the other bounds. Costs: construction
+/// The lattice is built on the weights divided by the largest `|y_k|`, so that no magnitude of
+/// the weights can overflow or underflow the step. Zero and non-finite weights are erasures, as
+/// in the other bounds. Costs: construction
 /// O(K M) time and O(M) memory (M at most `max_cells`; 250 weights take about 2 ms, 1000 about
 /// 40 ms),
 /// `p_value()` O(K) for the Chernoff bound and O(1) for the lattice.
@@ -170,9 +172,9 @@ public:
   /// Whether the lattice bound was built (17 to 1000 weights).
   bool has_lattice() const { return !tail_.empty(); }
   /// The lattice step d (0 without a lattice).
-  double lattice_step() const { return step_; }
+  double lattice_step() const { return step_ * scale_; }
   /// The rounding slack R = sum_k |r_k| (0 without a lattice).
-  double lattice_slack() const { return slack_; }
+  double lattice_slack() const { return slack_ * scale_; }
 
   /// The conservative p-value `P(T >= t)` of the class documentation; 1 when every weight is
   /// 0.
@@ -194,7 +196,7 @@ public:
     if (!has_lattice()) return 1.;
     const std::size_t M = tail_.size() - 2;
     // S = 2U - M with U the sum of the m_k whose sign is +1; the cut is lowered by the margin
-    const double s = (t - slack_) / step_;
+    const double s = (t / scale_ - slack_) / step_;
     const double cut = 0.5 * (s + double(M)) - 1e-9 * (double(M) + std::abs(s) + 1.);
     if (!(cut > 0.)) return 1.;
     if (cut > double(M)) return 0.;
@@ -207,7 +209,7 @@ public:
   {
     if (!has_lattice()) return 0.;
     const std::size_t M = tail_.size() - 2;
-    const double s = (t + slack_) / step_;
+    const double s = (t / scale_ + slack_) / step_;
     const double cut = 0.5 * (s + double(M)) + 1e-9 * (double(M) + std::abs(s) + 1.);
     if (!(cut > 0.)) return 1.;
     if (cut > double(M)) return 0.;
@@ -233,22 +235,31 @@ private:
   void build_lattice(std::size_t max_cells)
   {
     const std::size_t K = weights_.size();
-    double energy = 0.;
-    for (double v : weights_) {
-      energy += v * v;
-      total_ += std::abs(v);
+    // on the weights divided by the largest, so that no magnitude of y overflows or
+    // underflows the step: then 1 <= energy <= K and total <= K
+    double scale = 0.;
+    for (double v : weights_) scale = std::max(scale, std::abs(v));
+    std::vector<double> a(K);
+    double energy = 0., total = 0.;
+    for (std::size_t k = 0; k < K; ++k) {
+      a[k] = std::abs(weights_[k]) / scale;
+      energy += a[k] * a[k];
+      total += a[k];
     }
-    step_ = 0.1 * std::sqrt(energy) / double(K);
+    double step = 0.1 * std::sqrt(energy) / double(K);
     // M <= total / d + K / 2 < max_cells
-    if (total_ / step_ + double(K) > double(max_cells)) step_ = total_ / double(max_cells - K);
+    if (total / step + double(K) > double(max_cells)) step = total / double(max_cells - K);
     std::vector<std::size_t> m(K);
     std::size_t M = 0;
+    double slack = 0.;
     for (std::size_t k = 0; k < K; ++k) {
-      const double a = std::abs(weights_[k]);
-      m[k] = std::size_t(std::llround(a / step_));
-      slack_ += std::abs(a - step_ * double(m[k]));
+      m[k] = std::size_t(std::llround(a[k] / step));
+      slack += std::abs(a[k] - step * double(m[k]));
       M += m[k];
     }
+    step_ = step;
+    slack_ = slack;
+    scale_ = scale;
     // p[u] = P(U = u) over the weights added so far, U the sum of the m_k included (sign +1)
     std::vector<double> p(M + 2, 0.);
     p[0] = 1.;
@@ -271,7 +282,9 @@ private:
   double total_ = 0.;           // sum |y_k|
   std::vector<double> sums_;    // at most 16 weights: the 2^K sums, sorted
   std::vector<double> tail_;    // the lattice: P(U >= u) for u = 0..M+1
-  double step_ = 0., slack_ = 0., inflation_ = 1.;
+  // the lattice is built on y / scale_ (scale_ the largest |y_k|): its step and slack in
+  // those units
+  double step_ = 0., slack_ = 0., scale_ = 1., inflation_ = 1.;
 };
 
 /// \ingroup cgal_wm_statistics

@@ -121,8 +121,9 @@ inline double rademacher_tail_exact(const std::vector<double>& y, double t)
 /// - for at most 16 non-zero weights, the exact tail (the 2^K sums are enumerated once);
 /// - for 17 to 1000, the smaller of the Chernoff bound (`rademacher_tail_chernoff()`) and the
 ///   lattice bound (`lattice_bound()`). Where decisions are made (z from 4 to 6) the lattice
-///   bound exceeds the exact tail by at most 25–40 % (`lattice_lower_bound()` brackets it),
-///   while the Chernoff bound is 9 to 13 times larger (100 to 1000 Gaussian weights);
+///   bound is at most 1.25 to 1.56 times the exact tail (`lattice_lower_bound()` brackets
+///   it), while the Chernoff bound is 9 to 13 times the lattice bound (100 to 1000 Gaussian
+///   weights);
 /// - above 1000, the Chernoff bound.
 ///
 /// *The lattice bound.* Each `|y_k|` is rounded to the nearest multiple `m_k d` of a step `d`,
@@ -139,10 +140,9 @@ inline double rademacher_tail_exact(const std::vector<double>& y, double t)
 ///
 /// The lattice is built on the weights divided by the largest `|y_k|`, so that no magnitude of
 /// the weights can overflow or underflow the step. Zero and non-finite weights are erasures, as
-/// in the other bounds. Costs: construction
-/// O(K M) time and O(M) memory (M at most `max_cells`; 250 weights take about 2 ms, 1000 about
-/// 40 ms),
-/// `p_value()` O(K) for the Chernoff bound and O(1) for the lattice.
+/// in the other bounds. Costs: construction O(K M) time and O(M) memory (M at most
+/// `max_cells`; 250 weights take about 2 ms, 1000 about 40 ms), `p_value()` O(K) for the
+/// Chernoff bound and O(1) for the lattice.
 class Rademacher_tail
 {
 public:

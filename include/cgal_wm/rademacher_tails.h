@@ -83,6 +83,25 @@ inline double rademacher_tail_chernoff(const std::vector<double>& y, double t)
   return std::min(1., std::exp(std::min(log_bound(lo), log_bound(hi))));
 }
 
+namespace internal {
+
+// The 2^K sums sum_k +-a_k over every sign pattern of the K weights `a`.
+inline std::vector<double> signed_sums(const std::vector<double>& a)
+{
+  std::vector<double> sums{0.};
+  for (double v : a) {
+    const std::size_t n = sums.size();
+    sums.resize(2 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      sums[n + i] = sums[i] - v;
+      sums[i] += v;
+    }
+  }
+  return sums;
+}
+
+} // namespace internal
+
 /// \ingroup cgal_wm_statistics
 /// The exact upper tail `P(sum_k w_k y_k >= t)` of a weighted Rademacher sum, by enumerating
 /// the `2^K` sign patterns of the K non-zero weights; sums within `1e-12 sum_k |y_k|` below `t`
@@ -98,15 +117,7 @@ inline double rademacher_tail_exact(const std::vector<double>& y, double t)
       total += std::abs(v);
     }
   if (a.size() > 24) throw Error("cgal_wm: exact Rademacher tails are enumerated for at most 24 weights");
-  std::vector<double> sums{0.};
-  for (double v : a) {
-    const std::size_t n = sums.size();
-    sums.resize(2 * n);
-    for (std::size_t i = 0; i < n; ++i) {
-      sums[n + i] = sums[i] - v;
-      sums[i] += v;
-    }
-  }
+  const std::vector<double> sums = internal::signed_sums(a);
   const double limit = t - 1e-12 * total;
   const auto hits = std::count_if(sums.begin(), sums.end(), [&](double s) { return s >= limit; });
   return double(hits) / double(sums.size());
@@ -193,42 +204,34 @@ public:
   /// The lattice bound `P(S >= (t - R) / d)` alone (1 without a lattice).
   double lattice_bound(double t) const
   {
-    if (!has_lattice()) return 1.;
-    const std::size_t M = tail_.size() - 2;
-    // S = 2U - M with U the sum of the m_k whose sign is +1; the cut is lowered by the margin
-    const double s = (t / scale_ - slack_) / step_;
-    const double cut = 0.5 * (s + double(M)) - 1e-9 * (double(M) + std::abs(s) + 1.);
-    if (!(cut > 0.)) return 1.;
-    if (cut > double(M)) return 0.;
-    return std::min(1., tail_[std::size_t(std::ceil(cut))] * inflation_);
+    return has_lattice() ? std::min(1., lattice_tail(t / scale_ - slack_, -1.) * inflation_) : 1.;
   }
 
   /// A lower bound on the same tail, `P(S >= (t + R) / d)`, for information: how close
   /// `p_value()` is to the exact tail (0 without a lattice).
   double lattice_lower_bound(double t) const
   {
-    if (!has_lattice()) return 0.;
-    const std::size_t M = tail_.size() - 2;
-    const double s = (t / scale_ + slack_) / step_;
-    const double cut = 0.5 * (s + double(M)) + 1e-9 * (double(M) + std::abs(s) + 1.);
-    if (!(cut > 0.)) return 1.;
-    if (cut > double(M)) return 0.;
-    return tail_[std::size_t(std::ceil(cut))] / inflation_;
+    return has_lattice() ? lattice_tail(t / scale_ + slack_, 1.) / inflation_ : 0.;
   }
 
 private:
+  // P(d S >= x) on the lattice, x in units of the largest weight, with the cut moved by the
+  // margin in the direction `side` (-1 lowers it, for the upper bound; +1 raises it). With U
+  // the sum of the m_k whose sign is +1, S = 2U - M.
+  double lattice_tail(double x, double side) const
+  {
+    const std::size_t M = tail_.size() - 2;
+    const double s = x / step_;
+    const double cut = 0.5 * (s + double(M)) + side * 1e-9 * (double(M) + std::abs(s) + 1.);
+    if (!(cut > 0.)) return 1.;
+    if (cut > double(M)) return 0.;
+    return tail_[std::size_t(std::ceil(cut))];
+  }
+
   void build_sums()
   {
-    sums_.assign(1, 0.);
-    for (double v : weights_) {
-      total_ += std::abs(v);
-      const std::size_t n = sums_.size();
-      sums_.resize(2 * n);
-      for (std::size_t i = 0; i < n; ++i) {
-        sums_[n + i] = sums_[i] - v;
-        sums_[i] += v;
-      }
-    }
+    for (double v : weights_) total_ += std::abs(v);
+    sums_ = internal::signed_sums(weights_);
     std::sort(sums_.begin(), sums_.end());
   }
 
@@ -286,14 +289,6 @@ private:
   // those units
   double step_ = 0., slack_ = 0., scale_ = 1., inflation_ = 1.;
 };
-
-/// \ingroup cgal_wm_statistics
-/// The lattice bound of `Rademacher_tail` for one threshold: `Rademacher_tail(y).lattice_bound(t)`
-/// (1 when there are fewer than 17 or more than 1000 non-zero weights).
-inline double rademacher_tail_lattice(const std::vector<double>& y, double t)
-{
-  return Rademacher_tail(y).lattice_bound(t);
-}
 
 /// \ingroup cgal_wm_statistics
 /// A provably conservative p-value of `t` for the weighted Rademacher sum with weights `y`:

@@ -26,35 +26,6 @@ namespace robustness {
 
 using json = nlohmann::json;
 
-struct One_sided {
-  double rms_ab = 0., rms_ba = 0., max_ab = 0., max_ba = 0.; // relative to the diagonal of a
-};
-
-// RMS and largest distance from the samples of each surface (its vertices and two random
-// points per face, fixed seed) to the other, both ways.
-template <typename Mesh>
-One_sided one_sided_distances(const Mesh& a, const Mesh& b)
-{
-  const double diag = cgal_wm::bounding_box_diagonal(a);
-  One_sided r;
-  for (int side = 0; side < 2; ++side) {
-    const Mesh& from = side ? b : a;
-    const Mesh& to = side ? a : b;
-    std::vector<double> d;
-    const auto vpm_from = get(CGAL::vertex_point, from);
-    const auto vpm_to = get(CGAL::vertex_point, to);
-    cgal_wm::internal::sample_distances(from, vpm_from, to, vpm_to, 2., 12345u, d);
-    double s = 0., m = 0.;
-    for (double x : d) {
-      s += x * x;
-      m = std::max(m, x);
-    }
-    (side ? r.rms_ba : r.rms_ab) = std::sqrt(s / double(std::max<std::size_t>(1, d.size()))) / diag;
-    (side ? r.max_ba : r.max_ab) = m / diag;
-  }
-  return r;
-}
-
 inline std::string fmt(double x, int digits = 3)
 {
   if (std::isnan(x)) return "";
@@ -209,12 +180,20 @@ inline void per_mesh_table(std::ostream& os, const json& all, const std::vector<
   }
 }
 
+// The distortion budget of an embedding: a surface RMS, a vertex RMS, or the paper's alpha.
+inline std::string budget_of(const json& d)
+{
+  if (d.value("target_surface_rms", 0.) > 0.) return "surface " + fmt(d["target_surface_rms"].get<double>());
+  if (d.value("target_rms", 0.) > 0.) return "vertex " + fmt(d["target_rms"].get<double>());
+  return "alpha";
+}
+
 inline void false_positive_and_distortion(std::ostream& os, const json& all)
 {
   int unmarked = 0, unmarked_hits = 0, wrong = 0, wrong_hits = 0, wrong_messages = 0, wrong_message_hits = 0;
   double min_unmarked = 1., min_wrong = 1.;
   os << "\nEmbedding distortion (relative to the diagonal; surface RMS and Hausdorff distances each way).\n\n"
-        "| mesh | key | protocol | bits | level | T | target RMS | surface RMS o→m | m→o | Hausdorff o→m | m→o | "
+        "| mesh | key | protocol | bits | level | T | budget | surface RMS o→m | m→o | Hausdorff o→m | m→o | "
         "vertex RMS | vertex max |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : all["meshes"])
     for (const auto& run : m["runs"]) {
@@ -222,7 +201,7 @@ inline void false_positive_and_distortion(std::ostream& os, const json& all)
       os << "| " << m["mesh"].get<std::string>() << " | " << run["key"].get<std::string>() << " | "
          << run["protocol"].get<std::string>() << " | " << d["bits"] << " | " << d.value("level", 0) << " | "
          << (d.contains("threshold") ? fmt(d["threshold"].get<double>(), 2) : std::string()) << " | "
-         << fmt(d["target_rms"].get<double>())
+         << budget_of(d)
          << " | " << fmt(d["surface_rms_original_to_marked"].get<double>()) << " | "
          << fmt(d["surface_rms_marked_to_original"].get<double>()) << " | "
          << fmt(d["hausdorff_original_to_marked"].get<double>()) << " | "

@@ -128,38 +128,35 @@ Marked embed(const Mesh& original, const std::string& key, const cgal_wm::Embedd
   m.message = message;
   m.detector = std::make_unique<cgal_wm::Watermark_detector<K>>(embedder, r.record);
   m.detector->set_statistic(statistic);
-  const auto d = robustness::one_sided_distances(original, m.mesh);
-  m.distortion = {{"bits", r.record.bits},          {"level", r.record.level}, {"threshold", r.record.threshold},
-                  {"target_rms", o.target_rms},     {"surface_rms_original_to_marked", d.rms_ab},
-                  {"surface_rms_marked_to_original", d.rms_ba}, {"hausdorff_original_to_marked", d.max_ab},
-                  {"hausdorff_marked_to_original", d.max_ba},   {"vertex_rms", r.record.rms},
-                  {"vertex_max", r.record.max},      {"unattacked_correlation", r.unattacked_correlation},
+  // measured here, whatever the embedder measured in its search
+  const auto d = cgal_wm::surface_distance(original, m.mesh);
+  m.distortion = {{"bits", r.record.bits},
+                  {"level", r.record.level},
+                  {"threshold", r.record.threshold},
+                  {"target_rms", o.target_rms},
+                  {"target_surface_rms", o.target_surface_rms},
+                  {"search_rounds", r.embedding_rounds},
+                  {"surface_rms_original_to_marked", d.rms_a_to_b},
+                  {"surface_rms_marked_to_original", d.rms_b_to_a},
+                  {"hausdorff_original_to_marked", d.max_a_to_b},
+                  {"hausdorff_marked_to_original", d.max_b_to_a},
+                  {"vertex_rms", r.record.rms},
+                  {"vertex_max", r.record.max},
+                  {"unattacked_correlation", r.unattacked_correlation},
                   {"message", message}};
   return m;
 }
 
-// The benchmark protocol: `bits` bits, the target RMS searched (a secant step on the measured
-// surface RMS, at most 6 embeddings) until the larger one-sided surface RMS is within
-// [0.9, 1] of `budget`.
+// The benchmark protocol: `bits` bits at a surface-RMS budget (`target_surface_rms`: the
+// embedder searches its vertex-RMS target until the larger one-sided surface RMS is within
+// [0.9, 1] of `budget`).
 Marked embed_benchmark(const Mesh& original, const std::string& key, cgal_wm::Detection_statistic statistic,
                        double budget, std::size_t bits, const std::string& text)
 {
   cgal_wm::Embedding_options o;
   o.bits = bits;
-  o.target_rms = budget;
-  Marked best;
-  for (int round = 0; round < 6; ++round) {
-    Marked m = embed(original, key, o, statistic, false, text);
-    const double s = std::max(m.distortion["surface_rms_original_to_marked"].get<double>(),
-                              m.distortion["surface_rms_marked_to_original"].get<double>());
-    m.distortion["search_rounds"] = round + 1;
-    const bool fits = s <= budget;
-    if (fits) best = std::move(m);
-    if (fits && s >= 0.9 * budget) break;
-    o.target_rms *= 0.97 * budget / s;
-  }
-  if (!best.detector) throw cgal_wm::Error("no embedding within the benchmark's distortion budget");
-  return best;
+  o.target_surface_rms = budget;
+  return embed(original, key, o, statistic, false, text);
 }
 
 // The suspect an attack leaves: a surface, or a soup repaired into one.

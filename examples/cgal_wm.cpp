@@ -277,7 +277,7 @@ void check_suspect(const Mesh& m, const std::vector<Kernel::Point_3>& points)
 int cmd_embed(const std::vector<std::string>& args)
 {
   const std::string usage =
-      "cgal_wm embed ORIGINAL OUTPUT (--key-file FILE | --key KEY) [--bits N | --message TEXT] [--strength A | --rms R] "
+      "cgal_wm embed ORIGINAL OUTPUT (--key-file FILE | --key KEY) [--bits N | --message TEXT] [--strength A] [--rms R | --surface-rms S] "
       "[--threshold T] [--coarse N] [--open-loop] [--record FILE] [--pyramid FILE] [--json]";
   po::options_description o("embed options (the key may also come from the environment variable CGAL_WM_KEY)");
   o.add_options()("original", po::value<std::string>()->required(), "the original mesh")(
@@ -287,6 +287,9 @@ int cmd_embed(const std::vector<std::string>& args)
       "message", po::value<std::string>(), "a text to embed instead of random bits (UTF-8, 1 to 255 bytes)")(
       "strength", po::value<std::string>()->default_value("0.08"), "alpha in (0, 1]: offsets are alpha x shortest coarse edge")(
       "rms", po::value<std::string>(), "distortion budget in (0, 0.1]: RMS vertex displacement / bounding-box diagonal")(
+      "surface-rms", po::value<std::string>(),
+      "distortion budget in (0, 0.1]: the larger one-sided surface RMS distance between ORIGINAL and OUTPUT / "
+      "bounding-box diagonal (searched: 2 to 6 embeddings)")(
       "threshold", po::value<std::string>()->default_value("0.03"), "T in [0, 0.5]: minimum coarse edge, in units of the largest side")(
       "coarse", po::value<std::string>(), "the watermark level in vertices, at least 4 (default: searched)")(
       "open-loop", "the paper's open-loop embedding instead of the closed loop")(
@@ -300,6 +303,7 @@ int cmd_embed(const std::vector<std::string>& args)
   const auto vm = parse("embed", args, o, pos, usage);
   if (vm.count("bits") && vm.count("message")) throw Usage_error("embed: --bits and --message exclude each other");
   if (vm.count("message") && vm["message"].as<std::string>().empty()) throw Usage_error("embed: --message is empty");
+  if (vm.count("rms") && vm.count("surface-rms")) throw Usage_error("embed: --rms and --surface-rms exclude each other");
 
   const std::string original = vm["original"].as<std::string>(), output = vm["output"].as<std::string>();
   const std::string record_path = vm.count("record") ? vm["record"].as<std::string>() : output + ".wmrec";
@@ -315,6 +319,7 @@ int cmd_embed(const std::vector<std::string>& args)
   if (vm.count("bits")) opt.bits = count_option(vm, "embed", "bits", 1, 100000);
   opt.strength = real_option(vm, "embed", "strength", 0., 1., true);
   if (vm.count("rms")) opt.target_rms = real_option(vm, "embed", "rms", 0., 0.1, true);
+  if (vm.count("surface-rms")) opt.target_surface_rms = real_option(vm, "embed", "surface-rms", 0., 0.1, true);
   opt.threshold = real_option(vm, "embed", "threshold", 0., 0.5);
   if (vm.count("coarse")) opt.coarse_vertices = count_option(vm, "embed", "coarse", 4, UINT32_MAX);
   opt.closed_loop = !vm.count("open-loop");
@@ -339,7 +344,10 @@ int cmd_embed(const std::vector<std::string>& args)
   });
   Mesh marked = mesh;
   cgal_wm::set_positions(marked, result.positions);
-  const auto dist = progress.step("measuring the distortion", [&] { return cgal_wm::surface_distance(mesh, marked); });
+  // a surface-RMS search measured its copy already
+  const auto dist = opt.target_surface_rms > 0.
+                        ? result.surface_distance
+                        : progress.step("measuring the distortion", [&] { return cgal_wm::surface_distance(mesh, marked); });
 
   cgal_wm::sign_record(result.record, key);
   const std::string ext = cgal_wm::internal::file_extension(output);
@@ -366,6 +374,10 @@ int cmd_embed(const std::vector<std::string>& args)
     j["message_bytes"] = r.message_bytes;
     j["rms"] = dist.rms;
     j["max"] = dist.max;
+    j["surface_rms_original_to_marked"] = dist.rms_a_to_b;
+    j["surface_rms_marked_to_original"] = dist.rms_b_to_a;
+    if (opt.target_surface_rms > 0.) j["surface_rms_budget"] = opt.target_surface_rms;
+    j["embedding_rounds"] = result.embedding_rounds;
     j["vertex_rms"] = r.rms;
     j["vertex_max"] = r.max;
     j["unattacked_correlation"] = result.unattacked_correlation;
@@ -376,11 +388,13 @@ int cmd_embed(const std::vector<std::string>& args)
               << (r.message_bytes ? " (a " + std::to_string(r.message_bytes) + "-byte message)" : std::string())
               << " in " << r.marked.size() << " vertices of level " << r.level << " at threshold " << r.threshold << " ("
               << (r.closed_loop ? "closed" : "open") << " loop)\n"
-              << "distortion: surface RMS " << dist.rms << ", max " << dist.max << ", vertex RMS " << r.rms
-              << " of the bounding-box diagonal\n"
-              << "wrote " << output << " and " << record_path
-              << (pyramid.to_save() ? " and " + pyramid_path : std::string()) << " in "
-              << clock.seconds() << " s\n";
+              << "distortion: surface RMS " << dist.rms << " (original to copy " << dist.rms_a_to_b << ", copy to original "
+              << dist.rms_b_to_a << "), max " << dist.max << ", vertex RMS " << r.rms << " of the bounding-box diagonal\n";
+    if (opt.target_surface_rms > 0.)
+      std::cout << "surface RMS budget " << opt.target_surface_rms << ": met in " << result.embedding_rounds
+                << " embeddings\n";
+    std::cout << "wrote " << output << " and " << record_path
+              << (pyramid.to_save() ? " and " + pyramid_path : std::string()) << " in " << clock.seconds() << " s\n";
   }
   return 0;
 }

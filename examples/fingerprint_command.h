@@ -43,13 +43,15 @@ using Fingerprint_mesh = CGAL::Surface_mesh<Fingerprint_kernel::Point_3>;
 inline const char* fingerprint_usage()
 {
   return "usage: cgal_wm fingerprint ORIGINAL --keys FILE --out-dir DIR [--jobs N] [--shard I/N]\n"
-         "                           [--bits N] [--strength A | --rms R] [--threshold T] [--pyramid FILE]\n"
-         "                           [--quiet]\n"
+         "                           [--bits N] [--strength A | --rms R | --surface-rms S] [--threshold T]\n"
+         "                           [--pyramid FILE] [--quiet]\n"
          "  --keys FILE     one key per line (- for standard input); every line a key, none empty, no repeats\n"
          "  --out-dir DIR   where copy-DIGEST.EXT and copy-DIGEST.EXT.wmrec go (EXT: ORIGINAL's); must exist\n"
          "  --jobs N        threads, 1 to 1024 (default 1)\n"
          "  --shard I/N     only the keys whose line index (from 0) is I modulo N (default 0/1)\n"
-         "  --bits, --strength, --rms, --threshold   as for embed (defaults 250, 0.08, none, 0.03)\n"         "  --pyramid FILE  the original's pyramid, saved: read when FILE exists, else built and saved there\n"
+         "  --bits, --strength, --rms, --surface-rms, --threshold\n"
+         "                  as for embed (defaults 250, 0.08, none, none, 0.03)\n"
+         "  --pyramid FILE  the original's pyramid, saved: read when FILE exists, else built and saved there\n"
          "                  (shards and later runs then skip the build)\n"
          "  --quiet         no progress on stderr\n"
          "Prints a JSON summary on stdout; exits 0 when every selected copy is written or was already\n"
@@ -99,6 +101,7 @@ inline Fingerprint_request parse_fingerprint_request(const std::vector<std::stri
     else if (a == "--bits") r.options.bits = count(a, value(i), 1, 100000);
     else if (a == "--strength") r.options.strength = real(a, value(i), 0., 1., true);
     else if (a == "--rms") r.options.target_rms = real(a, value(i), 0., 0.1, true);
+    else if (a == "--surface-rms") r.options.target_surface_rms = real(a, value(i), 0., 0.1, true);
     else if (a == "--threshold") r.options.threshold = real(a, value(i), 0., 0.5, false);
     else if (a == "--pyramid") r.pyramid = value(i);
     else if (a == "--quiet") r.quiet = true;
@@ -113,8 +116,8 @@ inline Fingerprint_request parse_fingerprint_request(const std::vector<std::stri
   }
   if (positional.size() != 1) throw Fingerprint_usage_error("fingerprint: takes one ORIGINAL (see cgal_wm fingerprint --help)");
   if (r.keys.empty() || r.out_dir.empty()) throw Fingerprint_usage_error("fingerprint: --keys and --out-dir are required");
-  if (seen.count("--strength") && seen.count("--rms"))
-    throw Fingerprint_usage_error("fingerprint: --strength and --rms exclude each other");
+  if (seen.count("--strength") + seen.count("--rms") + seen.count("--surface-rms") > 1)
+    throw Fingerprint_usage_error("fingerprint: --strength, --rms and --surface-rms exclude each other");
   r.original = positional[0];
   return r;
 }
@@ -193,7 +196,7 @@ inline bool fingerprint_copy_done(const std::string& mesh_path, const std::strin
 struct Fingerprint_copy {
   std::string name, status = "pending", error;
   std::size_t bits = 0, level = 0;
-  double rms = 0., correlation = 0.;
+  double rms = 0., correlation = 0., surface_rms = 0.; // surface_rms: measured by a surface-RMS search
 };
 
 // Marks the pending copies of `todo` with `jobs` threads; progress on stderr unless `quiet`.
@@ -222,6 +225,7 @@ inline void run_fingerprint_jobs(const cgal_wm::Watermark_embedder<Fingerprint_k
         c.bits = result.record.bits;
         c.level = result.record.level;
         c.rms = result.record.rms;
+        c.surface_rms = result.surface_distance.larger_rms();
         c.correlation = result.unattacked_correlation;
       } catch (const std::exception& e) {
         c.status = "failed";
@@ -303,6 +307,7 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
     nlohmann::json e = {{"index", k}, {"name", c.name}, {"mesh", mesh_paths[k]}, {"status", c.status}};
     if (c.status == "written")
       e.update({{"bits", c.bits}, {"level", c.level}, {"vertex_rms", c.rms}, {"unattacked_correlation", c.correlation}});
+    if (c.status == "written" && c.surface_rms > 0.) e["surface_rms"] = c.surface_rms;
     if (c.status == "failed") e["error"] = c.error;
     list.push_back(e);
   }

@@ -9,6 +9,8 @@
 #include <cgal_wm/metrics.h>
 
 #include <atomic>
+#include <cmath>
+#include <limits>
 #include <sstream>
 #include <set>
 #include <thread>
@@ -91,10 +93,73 @@ TEST_CASE("bad options and meshes too small are refused with clear errors", "[em
   o = cgal_wm::Embedding_options();
   o.coarse_vertices = num_vertices(m);
   CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(m, o), cgal_wm::Invalid_mesh_error);
+  // a distortion budget is finite and non-negative, and given one way only
+  for (double t : {-1e-4, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    o = cgal_wm::Embedding_options();
+    o.target_rms = t;
+    CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(m, o), cgal_wm::Error);
+    o = cgal_wm::Embedding_options();
+    o.target_surface_rms = t;
+    CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(m, o), cgal_wm::Error);
+  }
+  o = cgal_wm::Embedding_options();
+  o.target_rms = 1e-4;
+  o.target_surface_rms = 1e-4;
+  CHECK_THROWS_WITH(cgal_wm::Watermark_embedder<K>(m, o), Catch::Contains("exclude each other"));
   o = cgal_wm::Embedding_options();
   o.threshold = 10.; // no vertex has edges ten times the model's size
   CHECK_THROWS_WITH(cgal_wm::Watermark_embedder<K>(m, o).embed("k"), Catch::Contains("lower the threshold"));
   CHECK_THROWS_AS(cgal_wm::Watermark_embedder<K>(m).embed_message("k", std::string(200, 'x')), cgal_wm::Message_error);
+}
+
+TEST_CASE("a surface-RMS budget is met from one pyramid, on both one-sided distances", "[embedding][distortion]")
+{
+  const double B = 1e-4;
+  for (const char* name : {"head", "elephant"}) { // with and without a border
+    const Mesh m = test::load(name);
+    for (bool closed : {true, false}) {
+      cgal_wm::Embedding_options o;
+      o.closed_loop = closed;
+      o.target_surface_rms = B;
+      const cgal_wm::Watermark_embedder<K> e(m, o);
+      for (const char* key : {"k1", "k2"}) {
+        const auto r = e.embed(key);
+        // measured again on the user's mesh, by the library's measure
+        const auto d = cgal_wm::surface_distance(m, with_positions(m, r.positions));
+        INFO(name << (closed ? " closed" : " open") << " loop, key " << key << ": surface RMS " << d.rms_a_to_b
+                  << " / " << d.rms_b_to_a << ", vertex RMS " << r.record.rms << ", " << r.embedding_rounds
+                  << " embeddings");
+        CHECK(d.larger_rms() <= B);
+        CHECK(d.larger_rms() >= cgal_wm::defaults::surface_rms_accept * B);
+        // what the embedder reports is the copy it returns
+        CHECK(r.surface_distance.rms_a_to_b == d.rms_a_to_b);
+        CHECK(r.surface_distance.rms_b_to_a == d.rms_b_to_a);
+        CHECK(r.embedding_rounds >= 1);
+        CHECK(r.embedding_rounds <= cgal_wm::defaults::surface_rms_rounds);
+        if (closed) CHECK(r.unattacked_correlation >= 0.99);
+        const cgal_wm::Watermark_detector<K> det(e, r.record);
+        CHECK(det.detect(r.positions, key).detected);
+        // the same copy every time
+        CHECK(e.embed(key).positions == r.positions);
+      }
+    }
+  }
+  // a message is held to the budget too, and half the budget gives about half the displacement
+  const Mesh m = test::load("elephant");
+  cgal_wm::Embedding_options o;
+  o.target_surface_rms = B;
+  const auto full = cgal_wm::Watermark_embedder<K>(m, o).embed_message("k", "(c) ACME");
+  o.target_surface_rms = B / 2.;
+  const auto half = cgal_wm::Watermark_embedder<K>(m, o).embed_message("k", "(c) ACME");
+  CHECK(full.surface_distance.larger_rms() <= B);
+  CHECK(half.surface_distance.larger_rms() <= B / 2.);
+  CHECK(half.surface_distance.larger_rms() >= 0.9 * B / 2.);
+  CHECK(half.record.rms == Approx(full.record.rms / 2.).epsilon(0.25));
+  CHECK(half.record.message == "(c) ACME");
+  // without the option nothing is measured
+  const auto plain = cgal_wm::Watermark_embedder<K>(m).embed("k");
+  CHECK(plain.surface_distance.rms == 0.);
+  CHECK(plain.embedding_rounds == 1);
 }
 
 TEST_CASE("a message too long for the threshold lowers it and then takes a finer level", "[embedding][payload]")
@@ -276,4 +341,12 @@ TEST_CASE("embedding is generic: Polyhedron_3 gives the Surface_mesh result", "[
   test::Polyhedron marked = poly;
   cgal_wm::set_positions(marked, b.positions);
   CHECK(cgal_wm::Watermark_detector<K>(poly, b.record).detect(marked, "k").detected);
+  // a surface-RMS budget, through the named parameter, measures the same on both
+  test::Polyhedron p2 = poly;
+  Mesh s2 = sm;
+  const auto c = cgal_wm::embed_watermark(p2, "k", cgal_wm::parameters::target_surface_rms(1e-4));
+  const auto d = cgal_wm::embed_watermark(s2, "k", cgal_wm::parameters::target_surface_rms(1e-4));
+  CHECK(c.positions == d.positions);
+  CHECK(c.surface_distance.larger_rms() == d.surface_distance.larger_rms());
+  CHECK(c.surface_distance.larger_rms() <= 1e-4);
 }

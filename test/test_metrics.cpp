@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <vector>
 
 using test::Mesh;
@@ -60,6 +61,66 @@ TEST_CASE("surface distances: zero for a copy, the offset for parallel planes", 
   // more samples do not move a constant distance; the seed does not either
   CHECK(cgal_wm::surface_distance(a, b, cgal_wm::parameters::samples_per_face(10.)).rms == Approx(d.rms));
   CHECK(cgal_wm::surface_distance(a, b, CGAL::parameters::random_seed(7u)).max == Approx(d.max));
+  // parallel planes: the same distance either way
+  CHECK(d.rms_a_to_b == Approx(d.rms));
+  CHECK(d.rms_b_to_a == Approx(d.rms));
+  CHECK(d.max_a_to_b == Approx(d.max));
+  CHECK(d.larger_rms() == Approx(d.rms));
+}
+
+TEST_CASE("one-sided surface distances: a part of a plane lies on the plane, not the other way", "[metrics]")
+{
+  // b = [0, 2]^2 is a part of a = [0, 4]^2: every sample of b lies on a, while the samples of
+  // a outside b are up to the corner (4, 4) away from it
+  const Mesh a = grid(4, 0.), b = grid(2, 0.);
+  const auto d = cgal_wm::surface_distance(a, b);
+  CHECK(d.rms_b_to_a < 1e-12);
+  CHECK(d.max_b_to_a < 1e-12);
+  CHECK(d.rms_a_to_b > 0.1 * 2. / std::sqrt(32.));
+  CHECK(d.max_a_to_b == Approx(std::sqrt(8.) / std::sqrt(32.)).epsilon(0.05));
+  CHECK(d.max_a_to_b <= std::sqrt(8.) / std::sqrt(32.) + 1e-12);
+  CHECK(d.larger_rms() == d.rms_a_to_b);
+  CHECK(d.max == d.max_a_to_b);
+  // the pooled RMS lies between the one-sided ones
+  CHECK(d.rms > d.rms_b_to_a);
+  CHECK(d.rms < d.rms_a_to_b);
+  // swapped, the sides swap (the diagonal is b's now)
+  const auto e = cgal_wm::surface_distance(b, a);
+  CHECK(e.rms_a_to_b < 1e-12);
+  // the same samples of a, the same distances, in model units
+  CHECK(e.rms_b_to_a * e.diagonal == Approx(d.rms_a_to_b * d.diagonal));
+}
+
+TEST_CASE("the meter of a surface-RMS search measures as surface_distance does", "[metrics]")
+{
+  // internal::Surface_meter keeps the reference's samples and tree for many copies with its
+  // connectivity: its figures are surface_distance()'s, bit for bit
+  const Mesh m = test::load("head");
+  std::vector<Point> points(m.points().begin(), m.points().end());
+  std::vector<cgal_wm::internal::Face_indices> faces;
+  for (auto f : m.faces()) {
+    cgal_wm::internal::Face_indices t{};
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(m.halfedge(f), m)) t[std::size_t(k++)] = cgal_wm::internal::Index(v.idx());
+    faces.push_back(t);
+  }
+  const cgal_wm::internal::Surface_meter<Point> meter(points, faces);
+  const double diag = test::diagonal(m);
+  for (unsigned seed : {1u, 2u}) {
+    std::mt19937_64 gen(seed);
+    std::normal_distribution<double> noise(0., 1e-3 * diag * seed);
+    std::vector<Point> moved = points;
+    for (auto& p : moved) p = Point(p.x() + noise(gen), p.y() + noise(gen), p.z() + noise(gen));
+    const auto a = meter.measure(moved);
+    const auto b = cgal_wm::surface_distance(m, test::with_positions(m, moved));
+    CHECK(a.rms_a_to_b == b.rms_a_to_b);
+    CHECK(a.rms_b_to_a == b.rms_b_to_a);
+    CHECK(a.max_a_to_b == b.max_a_to_b);
+    CHECK(a.max_b_to_a == b.max_b_to_a);
+    CHECK(a.rms == b.rms);
+    CHECK(a.diagonal == b.diagonal);
+    CHECK(a.rms_a_to_b > 0.);
+  }
 }
 
 TEST_CASE("surface_distance is the same on every call for a seed, and the samples are uniform by area",

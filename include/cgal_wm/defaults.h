@@ -86,6 +86,17 @@ constexpr double regularization = 1e-3;
 constexpr double max_offset = 1000.;
 /// @}
 
+/// \name A surface-RMS budget (`Embedding_options::target_surface_rms`, docs/algorithm.md §4)
+/// @{
+/// Embeddings tried at most, each at a vertex-RMS target rescaled by the last measurement.
+constexpr int surface_rms_rounds = 6;
+/// The search stops at the first copy whose larger one-sided surface RMS lies in
+/// [`surface_rms_accept` x budget, budget].
+constexpr double surface_rms_accept = 0.9;
+/// Each rescale aims this fraction of the budget, a little below it.
+constexpr double surface_rms_aim = 0.97;
+/// @}
+
 /// \name Detection
 /// @{
 /// The false-positive rate at which a watermark is declared detected.

@@ -34,6 +34,8 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -62,7 +64,8 @@ public:
   /// \param np optional named parameters among those below
   /// \cgalNamedParamsBegin \cgalParamNBegin{vertex_point_map} \cgalParamDescription{the points of `original`}
   ///   \cgalParamDefault{the internal point map of `original`} \cgalParamNEnd \cgalNamedParamsEnd
-  /// \throws Error for a non-positive strength or a negative threshold or target RMS;
+  /// \throws Error for a non-positive strength, a negative threshold, a negative or
+  ///   non-finite target RMS, or both a vertex-RMS and a surface-RMS target;
   ///   Invalid_mesh_error for input the pyramid cannot take (see build_pyramid()), a mesh of
   ///   fewer than `defaults::min_mesh_vertices` vertices or a `coarse_vertices` outside `[4, N)`.
   template <typename TriangleMesh, typename NamedParameters = CGAL::parameters::Default_named_parameters>
@@ -118,16 +121,18 @@ public:
   void set_preparation_threads(unsigned n) { preparation_threads_ = std::max(1u, n); }
 
   /// Embeds `options().bits` random bits drawn from `key`.
+  /// \throws Error with a surface-RMS target when no copy of the search met it (not seen on
+  ///   the meshes tested: the search converges in 2 to 4 embeddings).
   Embedding_result<Kernel> embed(const std::string& key) const
   {
     auto choice = choose_level(key, options_.bits);
     double budget = 0.;
     if (options_.closed_loop) {
       // the budget is the paper's embedding of the paper's selection, before any replacement
-      if (options_.target_rms <= 0.) budget = paper_rms(choice, watermark_bits(key, choice.fitting_bits));
+      if (!budget_given()) budget = paper_rms(choice, watermark_bits(key, choice.fitting_bits));
       prefer_responsive(choice, key, options_.bits);
     }
-    return embed_bits(watermark_bits(key, choice.fitting_bits), choice, options_.bits, std::string(), budget);
+    return embed_in_budget(watermark_bits(key, choice.fitting_bits), choice, options_.bits, std::string(), budget);
   }
 
   /// Embeds the text `message` (UTF-8, 1 to 255 bytes) protected by a CRC-32 and a
@@ -148,7 +153,7 @@ public:
     auto choice = choose_message_level(key, requested, need);
     double budget = 0.;
     if (options_.closed_loop && choice.fitting_bits >= need) {
-      if (options_.target_rms <= 0.) budget = paper_rms(choice, encode_message(message, key, choice.fitting_bits));
+      if (!budget_given()) budget = paper_rms(choice, encode_message(message, key, choice.fitting_bits));
       prefer_responsive(choice, key, requested);
     }
     if (choice.fitting_bits < need)
@@ -157,7 +162,7 @@ public:
                           std::to_string(message_capacity(choice.fitting_bits)) + " bytes) at threshold " +
                           std::to_string(choice.threshold) + " on a level of " +
                           std::to_string(choice.level ? choice.level->vertex_count() : 0) + " vertices; shorten it");
-    return embed_bits(encode_message(message, key, choice.fitting_bits), choice, requested, message, budget);
+    return embed_in_budget(encode_message(message, key, choice.fitting_bits), choice, requested, message, budget);
   }
 
   /// Extracts the bits of `record` (with the record's extractor) from positions in the
@@ -183,8 +188,12 @@ private:
   static std::size_t checked_vertex_count(const TriangleMesh& original, const Embedding_options& options,
                                           const NamedParameters& np)
   {
-    if (!(options.strength > 0.) || !(options.threshold >= 0.) || options.target_rms < 0.)
-      throw Error("cgal_wm: strength must be positive, threshold and target RMS non-negative");
+    auto budget_ok = [](double t) { return std::isfinite(t) && t >= 0.; };
+    if (!(options.strength > 0.) || !(options.threshold >= 0.) || !budget_ok(options.target_rms) ||
+        !budget_ok(options.target_surface_rms))
+      throw Error("cgal_wm: strength must be positive, threshold and target RMS finite and non-negative");
+    if (options.target_rms > 0. && options.target_surface_rms > 0.)
+      throw Error("cgal_wm: a vertex-RMS and a surface-RMS target exclude each other");
     internal::check_input_mesh(original, internal::point_map_of(original, np));
     const std::size_t n = static_cast<std::size_t>(std::distance(vertices(original).first, vertices(original).second));
     if (n < defaults::min_mesh_vertices)
@@ -201,6 +210,24 @@ private:
       if (l >= reached) ladder_.push_back(l);
     if (ladder_.empty()) ladder_.push_back(reached);
     responses_ = std::make_shared<const internal::Response_store<Kernel>>(options_.threshold * original_->largest_side());
+    meter_ = std::make_shared<Lazy_meter>();
+  }
+
+  // A budget is set by the options, not by the paper's embedding.
+  bool budget_given() const { return options_.target_rms > 0. || options_.target_surface_rms > 0.; }
+
+  // The original's surface, measured against, made on the first search and shared by copies.
+  struct Lazy_meter {
+    std::once_flag once;
+    std::unique_ptr<const internal::Surface_meter<Point_3>> meter;
+  };
+  const internal::Surface_meter<Point_3>& meter() const
+  {
+    std::call_once(meter_->once, [this] {
+      meter_->meter = std::make_unique<const internal::Surface_meter<Point_3>>(pyramid().original_positions(),
+                                                                              pyramid().fine_faces());
+    });
+    return *meter_->meter;
   }
 
   struct Choice : Vertex_selection {
@@ -312,17 +339,46 @@ private:
     return edit.rms(paper_offsets(choice, w));
   }
 
-  // `open_budget`: the distortion budget of the closed loop when no target RMS is set (the
-  // paper's RMS for the same key and level); 0 means that of `choice` itself.
+  // embed_bits() at the options' vertex-RMS target; with a surface-RMS budget B, at the target
+  // searched (docs/algorithm.md §4): start at B, rescale by aim x B / measured until a copy
+  // measures within [accept x B, B], keep the last copy within B, at most
+  // `defaults::surface_rms_rounds` embeddings.
+  Embedding_result<Kernel> embed_in_budget(const std::vector<int>& w, const Choice& choice, std::size_t requested,
+                                           const std::string& message, double open_budget) const
+  {
+    const double B = options_.target_surface_rms;
+    if (!(B > 0.)) return embed_bits(w, choice, requested, message, open_budget, options_.target_rms);
+    std::optional<Embedding_result<Kernel>> best;
+    double target = B;
+    int round = 0;
+    while (round < defaults::surface_rms_rounds) {
+      ++round;
+      auto r = embed_bits(w, choice, requested, message, 0., target);
+      r.surface_distance = meter().measure(r.positions);
+      const double s = r.surface_distance.larger_rms();
+      const bool fits = s <= B;
+      if (fits) best = std::move(r);
+      if ((fits && s >= defaults::surface_rms_accept * B) || !(s > 0.)) break;
+      target *= defaults::surface_rms_aim * B / s;
+    }
+    if (!best)
+      throw Error("cgal_wm: no copy within the surface RMS budget " + std::to_string(B) + " after " +
+                  std::to_string(round) + " embeddings");
+    best->embedding_rounds = round;
+    return std::move(*best);
+  }
+
+  // `target`: the vertex-RMS budget when positive. Else, in closed loop, `open_budget` (the
+  // paper's RMS for the same key and level), or when 0 that of `choice` itself.
   Embedding_result<Kernel> embed_bits(const std::vector<int>& w, const Choice& choice, std::size_t requested,
-                                      const std::string& message, double open_budget) const
+                                      const std::string& message, double open_budget, double target) const
   {
     std::vector<double> delta = paper_offsets(choice, w);
     if (!options_.closed_loop) {
       // the paper: full synthesis of the edited analysis
       const internal::Coarse_edit<Kernel> edit(*choice.level, choice.marked, original_->diagonal());
       std::vector<Point_3> fine = edit.synthesize(delta);
-      if (options_.target_rms > 0.) internal::spend_budget(edit, delta, fine, options_.target_rms);
+      if (target > 0.) internal::spend_budget(edit, delta, fine, target);
       return make_result(std::move(fine), w, choice, requested, message, nullptr);
     }
     const std::size_t M = choice.marked.size();
@@ -337,8 +393,7 @@ private:
     const auto m = model(choice);
     const internal::Linear_edit edit(m.J, m.G, pyramid().fine_vertex_count(), original_->diagonal());
     std::vector<double> state = edit.synthesize(delta);
-    const double budget =
-        options_.target_rms > 0. ? options_.target_rms : (open_budget > 0. ? open_budget : edit.rms(state));
+    const double budget = target > 0. ? target : (open_budget > 0. ? open_budget : edit.rms(state));
     internal::run_closed_loop(edit, m.J, g, budget, {options_.iterations, options_.regularization, options_.max_offset},
                               delta, state);
     // the replayed level of the copy is the original's plus J delta (replay is linear)
@@ -386,6 +441,7 @@ private:
   Embedding_options options_;
   std::shared_ptr<const internal::Watermark_original<Kernel>> original_;
   std::shared_ptr<const internal::Response_store<Kernel>> responses_;
+  std::shared_ptr<Lazy_meter> meter_;
   unsigned preparation_threads_ = 1;
   std::vector<std::size_t> ladder_;
 };
@@ -429,6 +485,12 @@ private:
 ///   \cgalParamNBegin{target_rms}
 ///     \cgalParamType{`double`}
 ///     \cgalParamDescription{distortion budget as RMS displacement / diagonal; replaces alpha's when positive}
+///     \cgalParamDefault{0}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{target_surface_rms}
+///     \cgalParamType{`double`}
+///     \cgalParamDescription{distortion budget as the larger one-sided surface RMS distance / diagonal
+///       (searched\, see `Embedding_options::target_surface_rms`); excludes `target_rms`}
 ///     \cgalParamDefault{0}
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{threshold}

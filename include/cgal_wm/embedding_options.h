@@ -9,6 +9,7 @@
 
 #include <cgal_wm/defaults.h>
 #include <cgal_wm/internal/named_parameters.h>
+#include <cgal_wm/metrics.h>
 #include <cgal_wm/watermark_record.h>
 
 #include <CGAL/Named_function_parameters.h>
@@ -30,6 +31,13 @@ struct Embedding_options {
   /// When positive, the distortion budget as an RMS vertex displacement relative to the
   /// bounding-box diagonal; replaces the budget implied by `strength`. Default 0 (unused).
   double target_rms = 0.;
+  /// When positive, the distortion budget as the larger of the two one-sided surface RMS
+  /// distances between the original and the copy, relative to the bounding-box diagonal
+  /// (`Surface_distance::larger_rms()`, what a viewer and the peers' benchmarks measure): the
+  /// embedder searches the vertex-RMS target that meets it, at most
+  /// `defaults::surface_rms_rounds` embeddings from one pyramid (docs/algorithm.md §4).
+  /// Excludes `target_rms`. Default 0 (unused).
+  double target_surface_rms = 0.;
   /// T: only coarse vertices whose shortest edge is longer than `threshold` times the largest
   /// bounding-box side carry bits (paper: 0.03).
   double threshold = defaults::threshold;
@@ -68,6 +76,11 @@ struct Embedding_result {
   double unattacked_correlation = 0.;
   /// Fraction of embedded bits whose sign the unattacked copy does not carry.
   double unattacked_bit_errors = 0.;
+  /// With `Embedding_options::target_surface_rms`: the copy's measured distance to the
+  /// original (its `larger_rms()` is within the budget); otherwise all zero (not measured).
+  Surface_distance surface_distance;
+  /// Embeddings made for this copy: 1, or the rounds of the surface-RMS search.
+  int embedding_rounds = 1;
 };
 
 namespace internal {
@@ -82,6 +95,7 @@ Embedding_options embedding_options(const NamedParameters& np)
   o.bits = choose_parameter(get_parameter(np, internal_np::number_of_bits), o.bits);
   o.strength = choose_parameter(get_parameter(np, internal_np::strength), o.strength);
   o.target_rms = choose_parameter(get_parameter(np, internal_np::target_rms), o.target_rms);
+  o.target_surface_rms = choose_parameter(get_parameter(np, internal_np::target_surface_rms), o.target_surface_rms);
   o.threshold = choose_parameter(get_parameter(np, internal_np::threshold), o.threshold);
   o.coarse_vertices = choose_parameter(get_parameter(np, internal_np::coarse_vertices), o.coarse_vertices);
   o.closed_loop = choose_parameter(get_parameter(np, internal_np::closed_loop), o.closed_loop);

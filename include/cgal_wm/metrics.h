@@ -9,6 +9,7 @@
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/geometry.h>
 #include <cgal_wm/internal/geometry_parameters.h>
+#include <cgal_wm/internal/indexed_mesh.h>
 
 #include <CGAL/Named_function_parameters.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
@@ -140,7 +141,8 @@ void sample_distances(const TriangleMesh& from, const VpmFrom& vpm_from, const T
 } // namespace internal
 
 /// \ingroup cgal_wm_metrics
-/// Distances between two surfaces, as fractions of the bounding-box diagonal of the first.
+/// Distances between two surfaces `a` and `b`, as fractions of the bounding-box diagonal of
+/// `a`: pooled over the samples of both surfaces, and each way.
 struct Surface_distance {
   /// Root mean square of the point-to-surface distances of the samples of both surfaces.
   double rms = 0.;
@@ -148,7 +150,91 @@ struct Surface_distance {
   double max = 0.;
   /// The diagonal used for normalisation, in model units.
   double diagonal = 0.;
+  /// One-sided: RMS of the distances from the samples of `a` to the surface of `b`.
+  double rms_a_to_b = 0.;
+  /// One-sided: RMS of the distances from the samples of `b` to the surface of `a`.
+  double rms_b_to_a = 0.;
+  /// One-sided: largest distance from a sample of `a` to the surface of `b`.
+  double max_a_to_b = 0.;
+  /// One-sided: largest distance from a sample of `b` to the surface of `a`.
+  double max_b_to_a = 0.;
+  /// The larger of the two one-sided RMS distances, the measure of a surface-RMS budget
+  /// (`Embedding_options::target_surface_rms`).
+  double larger_rms() const { return std::max(rms_a_to_b, rms_b_to_a); }
 };
+
+namespace internal {
+
+// The distances of the samples of `a` to `b` (`ab`) and of `b` to `a` (`ba`), in model units,
+// summarised relative to `diagonal` (not normalised when it is 0).
+inline Surface_distance summarize_distances(const std::vector<double>& ab, const std::vector<double>& ba,
+                                            double diagonal)
+{
+  Surface_distance d;
+  d.diagonal = diagonal;
+  const double unit = diagonal > 0. ? diagonal : 1.;
+  auto side = [unit](const std::vector<double>& x, double& rms, double& max, double& sum) {
+    for (double v : x) {
+      sum += v * v;
+      max = std::max(max, v);
+    }
+    rms = x.empty() ? 0. : std::sqrt(sum / double(x.size())) / unit;
+    max /= unit;
+  };
+  double s_ab = 0., s_ba = 0.;
+  side(ab, d.rms_a_to_b, d.max_a_to_b, s_ab);
+  side(ba, d.rms_b_to_a, d.max_b_to_a, s_ba);
+  const std::size_t n = ab.size() + ba.size();
+  d.rms = n ? std::sqrt((s_ab + s_ba) / double(n)) / unit : 0.;
+  d.max = std::max(d.max_a_to_b, d.max_b_to_a);
+  return d;
+}
+
+// surface_distance() of one reference surface to many surfaces with its connectivity (the
+// marked candidates of a surface-RMS search): the reference's samples and AABB tree are made
+// once. `points` and `triangles` must form an oriented 2-manifold with faces of non-zero area.
+template <typename Point>
+class Surface_meter {
+public:
+  Surface_meter(const std::vector<Point>& points, const std::vector<Face_indices>& triangles)
+      : mesh_(make_surface_mesh(points, triangles)), vpm_(get(CGAL::vertex_point, mesh_)),
+        samples_(area_samples(mesh_, vpm_, metrics_defaults.samples_per_face, metrics_defaults.random_seed)),
+        tree_(faces(mesh_).first, faces(mesh_).second, mesh_, vpm_), diagonal_(diagonal_of(bbox_of(mesh_, vpm_)))
+  {
+    finish_distance_tree(tree_);
+  }
+  // the tree points into mesh_
+  Surface_meter(const Surface_meter&) = delete;
+  Surface_meter& operator=(const Surface_meter&) = delete;
+
+  // surface_distance(reference, the reference with its vertices moved to `moved`).
+  Surface_distance measure(const std::vector<Point>& moved) const
+  {
+    CGAL_precondition(moved.size() == mesh_.number_of_vertices());
+    Mesh b = mesh_;
+    const auto vpm_b = get(CGAL::vertex_point, b);
+    for (auto v : vertices(b)) put(vpm_b, v, moved[std::size_t(v)]);
+    std::vector<double> ab, ba;
+    Tree tree_b(faces(b).first, faces(b).second, b, vpm_b);
+    tree_b.accelerate_distance_queries();
+    for (const auto& p : samples_) ab.push_back(std::sqrt(CGAL::to_double(tree_b.squared_distance(p))));
+    for (const auto& p : area_samples(b, vpm_b, metrics_defaults.samples_per_face, metrics_defaults.random_seed))
+      ba.push_back(std::sqrt(CGAL::to_double(tree_.squared_distance(p))));
+    return summarize_distances(ab, ba, diagonal_);
+  }
+
+private:
+  using Mesh = CGAL::Surface_mesh<Point>;
+  using Vpm = typename boost::property_map<Mesh, CGAL::vertex_point_t>::type;
+  using Tree = Face_tree<Mesh, Vpm>;
+  Mesh mesh_;
+  Vpm vpm_;
+  std::vector<Point> samples_;
+  Tree tree_;
+  double diagonal_;
+};
+
+} // namespace internal
 
 /// \ingroup cgal_wm_metrics
 /// Measures the distance between surfaces `a` (the reference) and `b` by sampling both (all
@@ -194,22 +280,10 @@ Surface_distance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
   internal::check_measurable(b, vpm_b, "the second mesh");
   if (!(per_face >= 0.) || !std::isfinite(per_face))
     throw Error("cgal_wm: surface_distance() takes a finite, non-negative number of samples per face");
-  Surface_distance d;
-  d.diagonal = internal::diagonal_of(internal::bbox_of(a, vpm_a));
-  std::vector<double> dist;
-  internal::sample_distances(a, vpm_a, b, vpm_b, per_face, seed, dist);
-  internal::sample_distances(b, vpm_b, a, vpm_a, per_face, seed, dist);
-  double s = 0.;
-  for (double x : dist) {
-    s += x * x;
-    d.max = std::max(d.max, x);
-  }
-  if (!dist.empty()) d.rms = std::sqrt(s / double(dist.size()));
-  if (d.diagonal > 0.) {
-    d.rms /= d.diagonal;
-    d.max /= d.diagonal;
-  }
-  return d;
+  std::vector<double> ab, ba;
+  internal::sample_distances(a, vpm_a, b, vpm_b, per_face, seed, ab);
+  internal::sample_distances(b, vpm_b, a, vpm_a, per_face, seed, ba);
+  return internal::summarize_distances(ab, ba, internal::diagonal_of(internal::bbox_of(a, vpm_a)));
 }
 
 } // namespace cgal_wm

@@ -80,7 +80,8 @@ for m in huge.off bigface.off biglist.ply no_points.off one_point.off short_line
 done
 for o in "--strength inf" "--strength 1e308" "--strength 0" "--strength -1" "--rms inf" "--rms nan" "--rms 0" \
          "--rms -0.001" "--bits -5" "--bits 0" "--bits 1e3" "--bits 18446744073709551617" "--coarse 0" \
-         "--coarse -1" "--threshold nan" "--threshold 0.03x" "--message="; do
+         "--coarse -1" "--threshold nan" "--threshold 0.03x" "--message=" "--surface-rms 0" "--surface-rms nan" \
+         "--surface-rms 0.2" "--rms 1e-4 --surface-rms 1e-4"; do
   # shellcheck disable=SC2086
   refused "embed $o" "${E[@]}" $o
 done

@@ -31,6 +31,17 @@ s=$(status_of "$tool" detect "$work/original.off" "$work/marked.off" --key wrong
 check "a wrong key is refused by the record's MAC" test "$s" -eq 3
 check "a wrong key: one line saying why" grep -q "MAC does not match" "$work/err"
 
+# a surface-RMS budget: met on both one-sided distances, said in the JSON, and detected
+s=$(status_of "$tool" embed "$work/original.off" "$work/budget.off" --key k1 --surface-rms 1e-4 --json --quiet)
+check "embed --surface-rms exits 0" test "$s" -eq 0
+check "embed --surface-rms meets the budget both ways" python3 -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+a, b = j["surface_rms_original_to_marked"], j["surface_rms_marked_to_original"]
+sys.exit(0 if j["surface_rms_budget"] == 1e-4 and 0.9e-4 <= max(a, b) <= 1e-4 and 1 <= j["embedding_rounds"] <= 6 else 1)' "$work/out"
+s=$(status_of "$tool" detect "$work/original.off" "$work/budget.off" --key k1 --record "$work/budget.off.wmrec")
+check "the copy made at a surface-RMS budget is detected" test "$s" -eq 0
+
 # a message round trip
 s=$(status_of "$tool" embed "$work/original.off" "$work/msg.off" --key k2 --message "(c) ACME" --threshold 0.02 --record "$work/msg.rec")
 check "embed --message exits 0" test "$s" -eq 0

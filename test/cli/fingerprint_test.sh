@@ -74,6 +74,8 @@ for bad in "--keys $work/keys" "--out-dir $work/bad" "--keys $work/keys --out-di
            "--keys $work/keys --out-dir $work/bad --shard 2/2" "--keys $work/keys --out-dir $work/bad --shard 1" \
            "--keys $work/keys --out-dir $work/bad --bits x" "--keys $work/keys --out-dir $work/bad --frob" \
            "--keys $work/keys --out-dir $work/bad --strength 0.1 --rms 0.001" \
+           "--keys $work/keys --out-dir $work/bad --rms 0.001 --surface-rms 0.001" \
+           "--keys $work/keys --out-dir $work/bad --surface-rms 0" \
            "--keys $work/keys --out-dir $work/bad --jobs 2 --jobs 3"; do
   # shellcheck disable=SC2086
   s=$(status_of "$tool" fingerprint "$model" $bad)

@@ -23,6 +23,7 @@ CGAL_WM_NP_TAG(relaxation_factor)
 CGAL_WM_NP_TAG(number_of_bits)
 CGAL_WM_NP_TAG(strength)
 CGAL_WM_NP_TAG(target_rms)
+CGAL_WM_NP_TAG(target_surface_rms)
 CGAL_WM_NP_TAG(threshold)
 CGAL_WM_NP_TAG(coarse_vertices)
 CGAL_WM_NP_TAG(closed_loop)
@@ -82,6 +83,11 @@ CGAL_WM_NP_FUNCTION(strength)
 /// `target_rms(double)`: distortion budget, RMS vertex displacement / diagonal; 0 (default)
 /// takes the budget from the strength.
 CGAL_WM_NP_FUNCTION(target_rms)
+/// \ingroup cgal_wm_watermark
+/// `target_surface_rms(double)`: distortion budget, the larger one-sided surface RMS distance
+/// between original and copy / diagonal (see surface_distance()); 0 (default) leaves the
+/// budget to `target_rms` or the strength.
+CGAL_WM_NP_FUNCTION(target_surface_rms)
 /// \ingroup cgal_wm_watermark
 /// `threshold(double)`: T, the shortest edge of a marked vertex in units of the largest
 /// bounding-box side. Default `defaults::threshold` (0.03).

@@ -28,9 +28,11 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -193,6 +195,50 @@ inline bool fingerprint_copy_done(const std::string& mesh_path, const std::strin
   }
 }
 
+// The options and original a directory's copies are made with, kept as DIR/fingerprint.json by
+// the first run: a copy's record names its original and strength but not its distortion
+// budget, so without it a run with another budget would take the copies of an earlier one for
+// its own, and a run for another original would overwrite them.
+inline nlohmann::json fingerprint_manifest(const Fingerprint_original_id& id, const cgal_wm::Embedding_options& o)
+{
+  std::ostringstream digest;
+  digest << std::hex << std::setw(16) << std::setfill('0') << id.digest;
+  return {{"format", "cgal_wm fingerprint directory 1"},
+          {"original_digest", digest.str()},
+          {"vertices", id.vertices},
+          {"faces", id.faces},
+          {"bits", o.bits},
+          {"strength", o.strength},
+          {"target_rms", o.target_rms},
+          {"target_surface_rms", o.target_surface_rms},
+          {"threshold", o.threshold},
+          {"loop", o.closed_loop ? "closed" : "open"}};
+}
+
+// Writes the manifest into `out_dir` when it has none; refuses a directory whose manifest
+// differs (another original or other options), or cannot be read.
+inline void claim_fingerprint_directory(const std::string& out_dir, const nlohmann::json& manifest)
+{
+  const std::string path = (std::filesystem::path(out_dir) / "fingerprint.json").string();
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) {
+    std::ifstream is(path, std::ios::binary);
+    nlohmann::json held;
+    try {
+      is >> held;
+    } catch (const nlohmann::json::exception&) {
+      throw Fingerprint_usage_error("fingerprint: " + path + " cannot be read; remove it if no copy in " + out_dir +
+                                    " is to be kept");
+    }
+    if (held != manifest)
+      throw Fingerprint_usage_error("fingerprint: " + out_dir + " holds copies made for another original or with other " +
+                                    "options (" + path + ": " + held.dump() + "); use another directory");
+    return;
+  }
+  // shards that claim the directory at the same time write the same bytes, one file remains
+  cgal_wm::write_files_atomically({{path, [&](std::ostream& os) { os << manifest.dump(2) << "\n"; }}});
+}
+
 struct Fingerprint_copy {
   std::string name, status = "pending", error;
   std::size_t bits = 0, level = 0;
@@ -269,6 +315,7 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
   std::vector<std::string> mesh_paths(keys.size());
   std::vector<std::size_t> selected, todo;
   const Fingerprint_original_id id = fingerprint_original_id(original);
+  claim_fingerprint_directory(r.out_dir, fingerprint_manifest(id, r.options));
   for (std::size_t k = r.shard; k < keys.size(); k += r.shards) {
     selected.push_back(k);
     copies[k].name = fingerprint_copy_name(keys[k]);

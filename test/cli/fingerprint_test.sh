@@ -67,6 +67,30 @@ check "the altered and the missing copy are redone" grep -q '"written":2' "$work
 check "the others are skipped" grep -q '"skipped":2' "$work/out"
 check "the resumed copies are the serial ones" diff -r "$work/serial" "$work/shards"
 
+# the directory keeps the options and original its copies were made for: a run with another
+# budget or of another original is refused before it writes anything
+check "the directory's manifest is written" test -s "$work/serial/fingerprint.json"
+check "the manifest names the options" grep -q '"target_surface_rms": 0.0' "$work/serial/fingerprint.json"
+before="$(ls -l --time-style=+%s.%N "$work/serial" | md5sum)"
+s=$(status_of "$tool" fingerprint "$model" --keys "$work/keys" --out-dir "$work/serial" --surface-rms 1e-4 --quiet)
+check "another budget in the same directory is a usage error" test "$s" -eq 2
+check "it says why, in one line" grep -q "with other options" "$work/err"
+check "  (one line)" test "$(wc -l <"$work/err")" -eq 1
+# the model with its first vertex (line 3 of the OFF file) moved a little
+awk 'NR == 3 { $1 = $1 + 0.01 } { print }' "$model" >"$work/other.off"
+s=$(status_of "$tool" fingerprint "$work/other.off" --keys "$work/keys" --out-dir "$work/serial" --quiet)
+check "another original in the same directory is a usage error" test "$s" -eq 2
+check "the refused runs changed nothing" test "$before" = "$(ls -l --time-style=+%s.%N "$work/serial" | md5sum)"
+printf 'not json' >"$work/shards/fingerprint.json.bad"
+cp "$work/shards/fingerprint.json" "$work/manifest.saved"
+cp "$work/shards/fingerprint.json.bad" "$work/shards/fingerprint.json"
+s=$(status_of "$tool" fingerprint "$model" --keys "$work/keys" --out-dir "$work/shards" --quiet)
+check "an unreadable manifest is a usage error" test "$s" -eq 2
+mv "$work/manifest.saved" "$work/shards/fingerprint.json"
+rm "$work/shards/fingerprint.json.bad"
+s=$(status_of "$tool" fingerprint "$model" --keys "$work/keys" --out-dir "$work/shards" --quiet)
+check "the same options resume as before" grep -q '"skipped":4' "$work/out"
+
 # usage errors: exit 2, one line on stderr, nothing written
 printf 'a\n\nb\n' >"$work/empty-line"
 printf 'a\nb\na\n' >"$work/repeated"

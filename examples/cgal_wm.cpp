@@ -289,7 +289,7 @@ int cmd_embed(const std::vector<std::string>& args)
       "rms", po::value<std::string>(), "distortion budget in (0, 0.1]: RMS vertex displacement / bounding-box diagonal")(
       "surface-rms", po::value<std::string>(),
       "distortion budget in (0, 0.1]: the larger one-sided surface RMS distance between ORIGINAL and OUTPUT / "
-      "bounding-box diagonal (searched: 2 to 6 embeddings)")(
+      "bounding-box diagonal (searched: at most 6 embeddings from one pyramid)")(
       "threshold", po::value<std::string>()->default_value("0.03"), "T in [0, 0.5]: minimum coarse edge, in units of the largest side")(
       "coarse", po::value<std::string>(), "the watermark level in vertices, at least 4 (default: searched)")(
       "open-loop", "the paper's open-loop embedding instead of the closed loop")(

@@ -121,8 +121,8 @@ public:
   void set_preparation_threads(unsigned n) { preparation_threads_ = std::max(1u, n); }
 
   /// Embeds `options().bits` random bits drawn from `key`.
-  /// \throws Error with a surface-RMS target when no copy of the search met it (not seen on
-  ///   the meshes tested: the search converges in 2 to 4 embeddings).
+  /// \throws Error with a surface-RMS target when no copy of the search met it (not seen:
+  ///   on the six shared meshes, three keys each, the search ends after two embeddings).
   Embedding_result<Kernel> embed(const std::string& key) const
   {
     auto choice = choose_level(key, options_.bits);

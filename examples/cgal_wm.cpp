@@ -347,7 +347,7 @@ int cmd_embed(const std::vector<std::string>& args)
   // a surface-RMS search measured its copy already
   const auto dist = opt.target_surface_rms > 0.
                         ? result.surface_distance
-                        : progress.step("measuring the distortion", [&] { return cgal_wm::surface_distance(mesh, marked); });
+                        : progress.step("measuring the distortion", [&] { return embedder.copy_distance(result.positions); });
 
   cgal_wm::sign_record(result.record, key);
   const std::string ext = cgal_wm::internal::file_extension(output);

@@ -156,10 +156,16 @@ TEST_CASE("a surface-RMS budget is met from one pyramid, on both one-sided dista
   CHECK(half.surface_distance.larger_rms() >= 0.9 * B / 2.);
   CHECK(half.record.rms == Approx(full.record.rms / 2.).epsilon(0.25));
   CHECK(half.record.message == "(c) ACME");
-  // without the option nothing is measured
-  const auto plain = cgal_wm::Watermark_embedder<K>(m).embed("k");
+  // without the option nothing is measured; the embedder measures a copy as surface_distance() does
+  const cgal_wm::Watermark_embedder<K> e(m);
+  const auto plain = e.embed("k");
   CHECK(plain.surface_distance.rms == 0.);
   CHECK(plain.embedding_rounds == 1);
+  const auto d = e.copy_distance(plain.positions), d2 = cgal_wm::surface_distance(m, with_positions(m, plain.positions));
+  CHECK(d.rms_a_to_b == d2.rms_a_to_b);
+  CHECK(d.rms_b_to_a == d2.rms_b_to_a);
+  CHECK(d.max == d2.max);
+  CHECK(d.rms_a_to_b > 0.);
 }
 
 TEST_CASE("a message too long for the threshold lowers it and then takes a finer level", "[embedding][payload]")

@@ -165,6 +165,17 @@ public:
     return embed_in_budget(encode_message(message, key, choice.fitting_bits), choice, requested, message, budget);
   }
 
+  /// The distance between the original and a copy with the original's faces (`copy`: one
+  /// position per vertex, in the original's vertex order), exactly as
+  /// `surface_distance(original, copy)` measures it; the original's samples and tree are made
+  /// on the first call (or surface-RMS search) and kept. What a surface-RMS search measures.
+  /// \pre `copy.size()` is the original's vertex count
+  Surface_distance copy_distance(const std::vector<Point_3>& copy) const
+  {
+    CGAL_precondition(copy.size() == pyramid().fine_vertex_count());
+    return meter().measure(copy);
+  }
+
   /// Extracts the bits of `record` (with the record's extractor) from positions in the
   /// original's connectivity (no registration); a vertex flagged in `missing` (if given, one
   /// flag per vertex) is erased.
@@ -354,7 +365,7 @@ private:
     while (round < defaults::surface_rms_rounds) {
       ++round;
       auto r = embed_bits(w, choice, requested, message, 0., target);
-      r.surface_distance = meter().measure(r.positions);
+      r.surface_distance = copy_distance(r.positions);
       const double s = r.surface_distance.larger_rms();
       const bool fits = s <= B;
       if (fits) best = std::move(r);

@@ -85,33 +85,50 @@ void check_measurable(const TriangleMesh& tm, const VertexPointMap& vpm, const c
                              " surface area; no surface distance can be measured");
 }
 
-// The vertices of `from` and `samples_per_face` x (number of faces) points drawn uniformly by
-// area on its faces, from a std::mt19937_64 seeded with `seed`, so that the same meshes and seed
-// always give the same samples. (CGAL 5.5's sample_triangle_mesh() seeds only the choice of the
-// face: the point within it comes from CGAL's default generator, which differs from run to
-// run.) Degenerate faces are never drawn.
+// The corners of every face of `tm` in the order of `faces(tm)`, from the face's halfedge.
 template <typename TriangleMesh, typename VertexPointMap>
-std::vector<typename boost::property_traits<VertexPointMap>::value_type>
-area_samples(const TriangleMesh& tm, const VertexPointMap& vpm, double samples_per_face, unsigned seed)
+std::vector<std::array<typename boost::property_traits<VertexPointMap>::value_type, 3>>
+face_corners(const TriangleMesh& tm, const VertexPointMap& vpm)
 {
-  using Point = typename boost::property_traits<VertexPointMap>::value_type;
-  std::vector<Point> samples;
-  for (auto v : vertices(tm)) samples.push_back(get(vpm, v));
-  std::vector<std::array<Point, 3>> corners;
-  std::vector<double> cumulative; // running sum of the face areas
-  double total = 0.;
+  std::vector<std::array<typename boost::property_traits<VertexPointMap>::value_type, 3>> corners;
   for (auto f : faces(tm)) {
     const auto h = halfedge(f, tm);
-    const std::array<Point, 3> c{get(vpm, source(h, tm)), get(vpm, target(h, tm)), get(vpm, target(next(h, tm), tm))};
+    corners.push_back({get(vpm, source(h, tm)), get(vpm, target(h, tm)), get(vpm, target(next(h, tm), tm))});
+  }
+  return corners;
+}
+
+// One random sample on a face: the face (its position in `faces(tm)`) and the point's
+// coordinates along the face's two edges from its first corner.
+struct Area_draw {
+  std::size_t face;
+  double u, w;
+};
+
+template <typename Point>
+Point draw_point(const std::array<Point, 3>& c, const Area_draw& d)
+{
+  return c[0] + d.u * (c[1] - c[0]) + d.w * (c[2] - c[0]);
+}
+
+// `samples_per_face` x (number of faces) draws, uniform by area over the faces of `corners`,
+// from a std::mt19937_64 seeded with `seed`. Degenerate faces are never drawn.
+template <typename Point>
+std::vector<Area_draw> area_draws(const std::vector<std::array<Point, 3>>& corners, double samples_per_face,
+                                  unsigned seed)
+{
+  std::vector<double> cumulative; // running sum of the face areas
+  double total = 0.;
+  for (const auto& c : corners) {
     total += std::sqrt(CGAL::to_double(CGAL::squared_area(c[0], c[1], c[2])));
-    corners.push_back(c);
     cumulative.push_back(total);
   }
+  std::vector<Area_draw> draws;
   const auto count = std::size_t(samples_per_face * double(corners.size()));
-  if (!(total > 0.) || count == 0) return samples;
+  if (!(total > 0.) || count == 0) return draws;
   std::mt19937_64 gen(seed);
   auto unit = [&gen] { return double(gen() >> 11) * 0x1.0p-53; }; // [0, 1), the same on every platform
-  samples.reserve(samples.size() + count);
+  draws.reserve(count);
   for (std::size_t k = 0; k < count; ++k) {
     const double at = unit() * total;
     const std::size_t f = std::min<std::size_t>(
@@ -121,9 +138,23 @@ area_samples(const TriangleMesh& tm, const VertexPointMap& vpm, double samples_p
       u = 1. - u;
       w = 1. - w;
     }
-    const auto& c = corners[f];
-    samples.push_back(c[0] + u * (c[1] - c[0]) + w * (c[2] - c[0]));
+    draws.push_back({f, u, w});
   }
+  return draws;
+}
+
+// The vertices of `from` and the points of area_draws() on its faces, so that the same meshes
+// and seed always give the same samples. (CGAL 5.5's sample_triangle_mesh() seeds only the
+// choice of the face: the point within it comes from CGAL's default generator, which differs
+// from run to run.)
+template <typename TriangleMesh, typename VertexPointMap>
+std::vector<typename boost::property_traits<VertexPointMap>::value_type>
+area_samples(const TriangleMesh& tm, const VertexPointMap& vpm, double samples_per_face, unsigned seed)
+{
+  std::vector<typename boost::property_traits<VertexPointMap>::value_type> samples;
+  for (auto v : vertices(tm)) samples.push_back(get(vpm, v));
+  const auto corners = face_corners(tm, vpm);
+  for (const auto& d : area_draws(corners, samples_per_face, seed)) samples.push_back(draw_point(corners[d.face], d));
   return samples;
 }
 
@@ -191,17 +222,21 @@ inline Surface_distance summarize_distances(const std::vector<double>& ab, const
 }
 
 // surface_distance() of one reference surface to many surfaces with its connectivity (the
-// marked candidates of a surface-RMS search): the reference's samples and AABB tree are made
-// once. `points` and `triangles` must form an oriented 2-manifold with faces of non-zero area.
+// marked candidates of a surface-RMS search), the same samples and distances: the reference's
+// samples and AABB tree are made once, and every query starts from the sample's counterpart
+// on the other surface (the same vertex, or the same point of the same face), a point of that
+// surface, which spares the search for a starting point. `points` and `triangles` must form
+// an oriented 2-manifold. Queries only read the trees: measure() may run on several threads.
 template <typename Point>
 class Surface_meter {
 public:
   Surface_meter(const std::vector<Point>& points, const std::vector<Face_indices>& triangles)
       : mesh_(make_surface_mesh(points, triangles)), vpm_(get(CGAL::vertex_point, mesh_)),
-        samples_(area_samples(mesh_, vpm_, metrics_defaults.samples_per_face, metrics_defaults.random_seed)),
+        corners_(face_corners(mesh_, vpm_)),
+        draws_(area_draws(corners_, metrics_defaults.samples_per_face, metrics_defaults.random_seed)),
         tree_(faces(mesh_).first, faces(mesh_).second, mesh_, vpm_), diagonal_(diagonal_of(bbox_of(mesh_, vpm_)))
   {
-    finish_distance_tree(tree_);
+    tree_.build();
   }
   // the tree points into mesh_
   Surface_meter(const Surface_meter&) = delete;
@@ -214,22 +249,35 @@ public:
     Mesh b = mesh_;
     const auto vpm_b = get(CGAL::vertex_point, b);
     for (auto v : vertices(b)) put(vpm_b, v, moved[std::size_t(v)]);
-    std::vector<double> ab, ba;
+    const auto corners_b = face_corners(b, vpm_b);
     Tree tree_b(faces(b).first, faces(b).second, b, vpm_b);
-    tree_b.accelerate_distance_queries();
-    for (const auto& p : samples_) ab.push_back(std::sqrt(CGAL::to_double(tree_b.squared_distance(p))));
-    for (const auto& p : area_samples(b, vpm_b, metrics_defaults.samples_per_face, metrics_defaults.random_seed))
-      ba.push_back(std::sqrt(CGAL::to_double(tree_.squared_distance(p))));
+    tree_b.build();
+    auto distance = [](const Tree& tree, const Point& p, const Point& hint) {
+      return std::sqrt(CGAL::to_double(tree.squared_distance(p, hint)));
+    };
+    std::vector<double> ab, ba;
+    const std::size_t n = moved.size();
+    ab.reserve(n + draws_.size());
+    for (std::size_t i = 0; i < n; ++i) ab.push_back(distance(tree_b, mesh_.point(Vertex(typename Mesh::size_type(i))), moved[i]));
+    for (const auto& d : draws_)
+      ab.push_back(distance(tree_b, draw_point(corners_[d.face], d), draw_point(corners_b[d.face], d)));
+    const auto draws_b = area_draws(corners_b, metrics_defaults.samples_per_face, metrics_defaults.random_seed);
+    ba.reserve(n + draws_b.size());
+    for (std::size_t i = 0; i < n; ++i) ba.push_back(distance(tree_, moved[i], mesh_.point(Vertex(typename Mesh::size_type(i)))));
+    for (const auto& d : draws_b)
+      ba.push_back(distance(tree_, draw_point(corners_b[d.face], d), draw_point(corners_[d.face], d)));
     return summarize_distances(ab, ba, diagonal_);
   }
 
 private:
   using Mesh = CGAL::Surface_mesh<Point>;
+  using Vertex = typename Mesh::Vertex_index;
   using Vpm = typename boost::property_map<Mesh, CGAL::vertex_point_t>::type;
   using Tree = Face_tree<Mesh, Vpm>;
   Mesh mesh_;
   Vpm vpm_;
-  std::vector<Point> samples_;
+  std::vector<std::array<Point, 3>> corners_;
+  std::vector<Area_draw> draws_;
   Tree tree_;
   double diagonal_;
 };

@@ -216,11 +216,17 @@ inline nlohmann::json fingerprint_manifest(const Fingerprint_original_id& id, co
           {"loop", o.closed_loop ? "closed" : "open"}};
 }
 
-// Writes the manifest into `out_dir` when it has none; refuses a directory whose manifest
-// differs (another original or other options), or cannot be read.
-inline void claim_fingerprint_directory(const std::string& out_dir, const nlohmann::json& manifest)
+inline std::string fingerprint_manifest_path(const std::string& out_dir)
 {
-  const std::string path = (std::filesystem::path(out_dir) / "fingerprint.json").string();
+  return (std::filesystem::path(out_dir) / "fingerprint.json").string();
+}
+
+// Refuses a directory whose manifest differs (another original or other options), or cannot
+// be read. Returns whether the directory has none yet (write_fingerprint_manifest() then
+// writes it, before the first copy, so that a run that fails earlier claims nothing).
+inline bool check_fingerprint_directory(const std::string& out_dir, const nlohmann::json& manifest)
+{
+  const std::string path = fingerprint_manifest_path(out_dir);
   std::error_code ec;
   if (std::filesystem::exists(path, ec)) {
     std::ifstream is(path, std::ios::binary);
@@ -234,10 +240,16 @@ inline void claim_fingerprint_directory(const std::string& out_dir, const nlohma
     if (held != manifest)
       throw Fingerprint_usage_error("fingerprint: " + out_dir + " holds copies made for another original or with other " +
                                     "options (" + path + ": " + held.dump() + "); use another directory");
-    return;
+    return false;
   }
-  // shards that claim the directory at the same time write the same bytes, one file remains
-  cgal_wm::write_files_atomically({{path, [&](std::ostream& os) { os << manifest.dump(2) << "\n"; }}});
+  return true;
+}
+
+// Shards that write it at the same time write the same bytes; one file remains.
+inline void write_fingerprint_manifest(const std::string& out_dir, const nlohmann::json& manifest)
+{
+  cgal_wm::write_files_atomically(
+      {{fingerprint_manifest_path(out_dir), [&](std::ostream& os) { os << manifest.dump(2) << "\n"; }}});
 }
 
 struct Fingerprint_copy {
@@ -316,7 +328,8 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
   std::vector<std::string> mesh_paths(keys.size());
   std::vector<std::size_t> selected, todo;
   const Fingerprint_original_id id = fingerprint_original_id(original);
-  claim_fingerprint_directory(r.out_dir, fingerprint_manifest(id, r.options));
+  const nlohmann::json manifest = fingerprint_manifest(id, r.options);
+  const bool unclaimed = check_fingerprint_directory(r.out_dir, manifest);
   for (std::size_t k = r.shard; k < keys.size(); k += r.shards) {
     selected.push_back(k);
     copies[k].name = fingerprint_copy_name(keys[k]);
@@ -340,6 +353,7 @@ inline int run_fingerprint_request(const Fingerprint_request& r)
     embedder.set_preparation_threads(unsigned(r.jobs));
     // written atomically: shards that save it at the same time leave one whole file
     pyramid.save(embedder.pyramid());
+    if (unclaimed) write_fingerprint_manifest(r.out_dir, manifest);
     pyramid_seconds = since(t);
     t = std::chrono::steady_clock::now();
     run_fingerprint_jobs(embedder, original, keys, todo, mesh_paths, copies, r);

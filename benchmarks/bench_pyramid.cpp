@@ -1,6 +1,6 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
 //
-// bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R]
+// bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R] [--collapse-only]
 //
 // Builds the pyramid of MESH (optionally Loop-subdivided K times first) down to
 // COARSE_VERTICES (default: a tenth of the vertices) and, in the same run and on a copy of the
@@ -8,7 +8,11 @@
 // cost and half-edge placement: once alone, and once also with the pyramid's collapse filter
 // (its default minimum angle and normal change), which makes the collapses the pyramid makes,
 // so that the second ratio is the cost of recording the pyramid on top of the collapses
-// themselves. Prints one JSON object; times are medians over R runs.
+// themselves. Prints one JSON object; times are medians over R runs. The peak memory is the
+// process's after the first build (the input mesh and the build, nothing after it), and
+// pyramid_memory_mb what the pyramid holds once built (resident memory after the build less
+// before it). With --collapse-only the program runs the filtered edge_collapse alone, to
+// COARSE_VERTICES, so that its peak memory is that of the collapses without a pyramid.
 
 #include <cgal_wm/pyramid.h>
 
@@ -71,9 +75,13 @@ double plain_edge_collapse_seconds(const Mesh& input, std::size_t target, bool f
 int main(int argc, char** argv)
 {
   std::size_t loop = 0, repeat = 3;
-  bench::Command_line cl("bench_pyramid", "usage: bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R]\n");
+  bool collapse_only = false;
+  bench::Command_line cl("bench_pyramid",
+                         "usage: bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R] [--collapse-only]\n");
   cl.integer("--loop", loop, 0, 6, "  --loop K    Loop-subdivide the mesh K times first (default 0, at most 6)\n")
-      .integer("--repeat", repeat, 1, 999999999, "  --repeat R  runs, medians reported (default 3)\n");
+      .integer("--repeat", repeat, 1, 999999999, "  --repeat R  runs, medians reported (default 3)\n")
+      .flag("--collapse-only", collapse_only,
+            "  --collapse-only  only the filtered edge_collapse, no pyramid: its time and peak memory\n");
   if (const int status = cl.parse(argc, argv, 2); status >= 0) return status;
   const std::vector<std::string>& positional = cl.positional;
   Mesh mesh;
@@ -86,22 +94,43 @@ int main(int argc, char** argv)
   const std::size_t coarse = positional.size() > 1 ? std::stoul(positional[1]) : std::max<std::size_t>(4, n / 10);
 
   return bench::run("bench_pyramid", [&] {
-    std::vector<double> build, collapse, filtered, synth;
-    double roundtrip = 0., memory = 0.;
+    nlohmann::json out;
+    out["mesh"] = positional[0];
+    out["loop_subdivisions"] = loop;
+    out["vertices"] = n;
+    out["requested_coarse_vertices"] = coarse;
+    out["runs"] = repeat;
+    if (collapse_only) {
+      std::vector<double> filtered;
+      for (std::size_t r = 0; r < repeat; ++r) filtered.push_back(plain_edge_collapse_seconds(mesh, coarse, true));
+      out["filtered_edge_collapse_seconds"] = median(filtered);
+      out["peak_memory_mb"] = peak_memory_mb();
+      std::cout << out.dump() << std::endl;
+      return;
+    }
+    std::vector<double> build, collapse, filtered, analysis, synth;
+    double roundtrip = 0., memory = 0., held = 0.;
     std::size_t reached = 0;
     const auto bb = CGAL::Polygon_mesh_processing::bbox(mesh);
     const double diag = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
                                   CGAL::square(bb.zmax() - bb.zmin()));
     for (std::size_t r = 0; r < repeat; ++r) {
+      const double before = bench::resident_memory_mb();
       auto t0 = std::chrono::steady_clock::now();
       const auto pyr = cgal_wm::build_pyramid(mesh, coarse);
       build.push_back(seconds_since(t0));
+      if (r == 0) {
+        memory = peak_memory_mb(); // the input mesh and the build, nothing after it
+        held = bench::resident_memory_mb() - before;
+      }
       reached = pyr.coarse_vertex_count();
       t0 = std::chrono::steady_clock::now();
-      const auto back = pyr.synthesize(pyr.original_analysis());
+      const auto a = pyr.original_analysis();
+      analysis.push_back(seconds_since(t0));
+      t0 = std::chrono::steady_clock::now();
+      const auto back = pyr.synthesize(a);
       synth.push_back(seconds_since(t0));
       if (r == 0) {
-        memory = peak_memory_mb();
         const auto& orig = pyr.original_positions();
         for (std::size_t i = 0; i < orig.size(); ++i)
           roundtrip = std::max(roundtrip, std::sqrt(CGAL::squared_distance(orig[i], back[i])) / diag);
@@ -109,21 +138,17 @@ int main(int argc, char** argv)
       collapse.push_back(plain_edge_collapse_seconds(mesh, reached, false));
       filtered.push_back(plain_edge_collapse_seconds(mesh, reached, true));
     }
-    nlohmann::json out;
-    out["mesh"] = positional[0];
-    out["loop_subdivisions"] = loop;
-    out["vertices"] = n;
     out["coarse_vertices"] = reached;
-    out["requested_coarse_vertices"] = coarse;
-    out["runs"] = repeat;
     out["build_seconds"] = median(build);
     out["edge_collapse_seconds"] = median(collapse);
     out["ratio"] = median(build) / median(collapse);
     out["filtered_edge_collapse_seconds"] = median(filtered);
     out["ratio_to_filtered"] = median(build) / median(filtered);
+    out["analysis_seconds"] = median(analysis);
     out["synthesis_seconds"] = median(synth);
     out["roundtrip_error"] = roundtrip;
     out["peak_memory_mb"] = memory;
+    out["pyramid_memory_mb"] = held;
     std::cout << out.dump() << std::endl;
   });
 }

@@ -6,10 +6,12 @@
 #include <cgal_wm/exceptions.h>
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <iostream>
@@ -22,6 +24,18 @@ namespace bench {
 inline double seconds_since(std::chrono::steady_clock::time_point t0)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The process's resident memory now, in MiB (Linux: /proc/self/statm; 0 where it cannot be read).
+inline double resident_memory_mb()
+{
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0.;
+  unsigned long size = 0, resident = 0;
+  const bool ok = std::fscanf(f, "%lu %lu", &size, &resident) == 2;
+  std::fclose(f);
+  const long page = sysconf(_SC_PAGESIZE);
+  return ok && page > 0 ? double(resident) * double(page) / (1024. * 1024.) : 0.;
 }
 
 // The process's peak resident memory so far, in MiB.

@@ -77,7 +77,8 @@ int main(int argc, char** argv)
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const auto& original = pyramid.original_positions();
-    const auto back = pyramid.synthesize(pyramid.original_analysis());
+    const auto analysis = pyramid.original_analysis(); // computed on each call: keep it
+    const auto back = pyramid.synthesize(analysis);
     double roundtrip = 0.;
     for (std::size_t i = 0; i < n; ++i) roundtrip = std::max(roundtrip, std::sqrt(CGAL::squared_distance(back[i], original[i])));
 
@@ -96,7 +97,7 @@ int main(int argc, char** argv)
       return p.string();
     };
     Mesh coarse_mesh;
-    cgal_wm::extract_level_mesh(pyramid, pyramid.original_analysis(), coarse_mesh);
+    cgal_wm::extract_level_mesh(pyramid, analysis, coarse_mesh);
     Mesh filtered_mesh = mesh, enhanced_mesh = mesh;
     cgal_wm::set_positions(filtered_mesh, filtered);
     cgal_wm::set_positions(enhanced_mesh, enhanced);

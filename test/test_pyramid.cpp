@@ -71,7 +71,7 @@ TEST_CASE("replay of the original gives its own coarse mesh bit for bit", "[pyra
     const Mesh m = test::load(name);
     const auto pyr = cgal_wm::build_pyramid(m, m.number_of_vertices() / 8);
     const auto coarse = pyr.replay(pyr.original_positions());
-    const auto& ref = pyr.original_analysis().positions;
+    const auto ref = pyr.original_analysis().positions;
     for (auto v : pyr.vertices_at(pyr.coarse_vertex_count())) REQUIRE(coarse[v] == ref[v]);
     // through a mesh with the original's connectivity too
     const auto via_mesh = cgal_wm::replay_analysis(pyr, m, pyr.coarse_vertex_count());
@@ -123,7 +123,7 @@ TEST_CASE("the analysis does not depend on where the mesh lies", "[pyramid]")
     std::vector<Point> moved;
     for (const auto& p : pyr.original_positions()) moved.push_back(p + t);
     const auto a = pyr.analyze(moved);
-    const auto& o = pyr.original_analysis();
+    const auto o = pyr.original_analysis();
     REQUIRE(a.details.size() == o.details.size());
     double worst_detail = 0., worst_position = 0.;
     for (std::size_t r = 0; r < o.details.size(); ++r)
@@ -282,6 +282,14 @@ TEST_CASE("bad input gets a clear exception", "[pyramid][errors]")
     Mesh flipped = m; // same vertex count, different faces
     CGAL::Polygon_mesh_processing::reverse_face_orientations(flipped);
     CHECK_THROWS_AS(cgal_wm::replay_analysis(pyr, flipped, 300), cgal_wm::Mismatch_error);
+  }
+  SECTION("more weights than 32-bit offsets hold")
+  {
+    // about 50 million vertices: too large to build here, so the limit is checked directly
+    using Rows = cgal_wm::internal::Pyramid_rows;
+    CHECK(Rows::check_offset(0xffffffffu) == 0xffffffffu);
+    CHECK_THROWS_WITH(Rows::check_offset(std::size_t(1) << 32), Catch::Contains("too large for a pyramid"));
+    CHECK_THROWS_AS(Rows::check_offset(std::size_t(1) << 32), cgal_wm::Invalid_mesh_error);
   }
   SECTION("the errors share one base class")
   {

@@ -208,7 +208,12 @@ TEST_CASE("a re-signed pyramid file with inconsistent arrays is refused, never r
   require_refused(with_element<std::uint32_t>(bytes, a[row_vertices], 0, p.steps()[0].survivor), "removed vertex");
   require_refused(with_element<std::uint32_t>(bytes, a[entry_vertices], 9, ~std::uint32_t(0)), "out of range");
   require_refused(with_element<std::uint64_t>(bytes, a[row_entries], 2, 0), "decreases");
+  // offsets are held in 32 bits: one beyond that is refused as such, one within it that
+  // does not end at the last entry as not covering them
   require_refused(with_element<std::uint64_t>(bytes, a[row_entries], a[row_entries].count - 1, std::uint64_t(1) << 40),
+                  "larger than a pyramid holds");
+  require_refused(with_element<std::uint64_t>(bytes, a[row_entries], a[row_entries].count - 1,
+                                              std::uint64_t(a[entry_vertices].count) + 1),
                   "cover");
   require_refused(with_element<float>(bytes, a[weights], 11, std::numeric_limits<float>::infinity()), "not finite");
   require_refused(with_element<std::uint64_t>(bytes, a[frame_pairs], 1, 1), "not pairs");

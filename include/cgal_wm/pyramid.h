@@ -149,8 +149,10 @@ public:
   const std::vector<Face>& fine_faces() const { return fine_faces_; }
   /// The faces of the coarsest level.
   const std::vector<Face>& coarse_faces() const { return coarse_faces_; }
-  /// The analysis of the input mesh down to the coarsest level, computed at build time.
-  const Analysis& original_analysis() const { return original_analysis_; }
+  /// The analysis of the input mesh down to the coarsest level: `analyze(original_positions())`,
+  /// computed on each call (one pass over the rows, about the cost of a synthesis; the
+  /// pyramid does not keep it, which saves about 170 bytes a vertex).
+  Analysis original_analysis() const { return analyze(original_); }
   /// The settings the pyramid was built with.
   const Pyramid_settings& settings() const { return settings_; }
 
@@ -275,9 +277,8 @@ private:
 
   std::vector<Point_3> original_;
   std::vector<Face> fine_faces_, coarse_faces_;
-  std::vector<std::size_t> removal_step_; // step that removes each vertex; number_of_steps() if never
-  internal::Pyramid_rows rows_;           // the collapse sequence and its weight rows
-  Analysis original_analysis_;
+  std::vector<Index> removal_step_; // step that removes each vertex; number_of_steps() if never
+  internal::Pyramid_rows rows_;     // the collapse sequence and its weight rows
   Pyramid_settings settings_;
 };
 
@@ -289,8 +290,7 @@ private:
 /// fold a triangle or create a needle or cap (see the named parameters) are refused. When the
 /// refusals leave no collapsible edge before the requested level, the pyramid stops there:
 /// check `coarse_vertex_count()`. The relaxation weights of every step are computed on the
-/// finer mesh of the step from the input positions and recorded, and the input is analysed
-/// down to the coarsest level (`original_analysis()`).
+/// finer mesh of the step from the input positions and recorded.
 ///
 /// \tparam TriangleMesh a model of `FaceListGraph` and `HalfedgeGraph`
 /// \param tm the input mesh

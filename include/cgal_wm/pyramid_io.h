@@ -10,8 +10,7 @@
 /// mark, the build settings, every recorded array, and a SHA-256 digest of all that precedes
 /// it. Reading checks the digest first (a damaged or truncated file is refused), then every
 /// index and range of the arrays (a file that passes is safe to use: no operation of the
-/// pyramid reads out of bounds), and recomputes what is derived (the removal steps, the
-/// original's analysis). The digest detects damage, not forgery; a caller that loads a pyramid
+/// pyramid reads out of bounds), and recomputes what is derived (the removal steps). The digest detects damage, not forgery; a caller that loads a pyramid
 /// for an original checks it against that original (the `Watermark_detector` constructor that
 /// takes a pyramid does). A pyramid round-trips bit for bit: every position is stored as the
 /// double it is, every weight as the float the pyramid holds (format version 2; version 1,
@@ -226,14 +225,14 @@ struct Pyramid_file {
     if (S >= N) in.fail("it has as many steps as vertices");
     if (st.coarse_vertices < 1 || st.coarse_vertices > N - S)
       in.fail("the coarse level asked for is not in [1, " + std::to_string(N - S) + "]");
-    p.removal_step_.assign(N, S);
+    p.removal_step_.assign(N, Index(S));
     r.steps.reserve(S);
     for (std::size_t s = 0; s < S; ++s) {
       const Index removed = steps[2 * s], survivor = steps[2 * s + 1];
       if (removed >= N || survivor >= N) in.fail("step " + std::to_string(s) + " names a vertex out of range");
       if (removed == survivor || p.removal_step_[removed] != S || p.removal_step_[survivor] != S)
         in.fail("step " + std::to_string(s) + " removes a vertex already removed, or into one");
-      p.removal_step_[removed] = s;
+      p.removal_step_[removed] = Index(s);
       r.steps.push_back({removed, survivor});
     }
     // the faces: the fine ones a mesh the pyramid could have been built from, the coarse ones
@@ -266,8 +265,6 @@ struct Pyramid_file {
     for (std::size_t s = 0; s < S; ++s)
       if ((r.frame_begin[s + 1] - r.frame_begin[s]) % 2)
         in.fail("the frame of step " + std::to_string(s) + " is not pairs");
-
-    p.original_analysis_ = p.analyze(p.original_);
     return p;
   }
 
@@ -304,14 +301,15 @@ private:
     }
     return out;
   }
-  // A list of offsets that starts at 0 and never decreases.
-  static std::vector<std::size_t> offsets(const std::vector<std::uint64_t>& v, const Pyramid_file_reader& in)
+  // A list of offsets that starts at 0, never decreases and fits the pyramid's offsets.
+  static std::vector<Pyramid_rows::Offset> offsets(const std::vector<std::uint64_t>& v, const Pyramid_file_reader& in)
   {
     if (v.empty() || v.front() != 0) in.fail("a list of offsets does not start at 0");
-    std::vector<std::size_t> out(v.size());
+    std::vector<Pyramid_rows::Offset> out(v.size());
     for (std::size_t i = 0; i < v.size(); ++i) {
       if (i && v[i] < v[i - 1]) in.fail("a list of offsets decreases");
-      out[i] = checked_size(v[i], in);
+      if (v[i] > std::numeric_limits<Pyramid_rows::Offset>::max()) in.fail("an offset is larger than a pyramid holds");
+      out[i] = Pyramid_rows::Offset(v[i]);
     }
     return out;
   }

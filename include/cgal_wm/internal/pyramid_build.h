@@ -196,9 +196,8 @@ Mesh_pyramid<Kernel> build_pyramid_impl(const TriangleMesh& tm, std::size_t coar
   Pyramid_working_mesh w(pyr.original_, pyr.fine_faces_);
   record_collapses(w, pyr.settings_, pyr.rows_);
   pyr.coarse_faces_ = w.faces_by_id();
-  pyr.removal_step_.assign(N, pyr.rows_.steps.size());
-  for (std::size_t s = 0; s < pyr.rows_.steps.size(); ++s) pyr.removal_step_[pyr.rows_.steps[s].removed] = s;
-  pyr.original_analysis_ = pyr.analyze(pyr.original_);
+  pyr.removal_step_.assign(N, Index(pyr.rows_.steps.size()));
+  for (std::size_t s = 0; s < pyr.rows_.steps.size(); ++s) pyr.removal_step_[pyr.rows_.steps[s].removed] = Index(s);
   return pyr;
 }
 

@@ -8,6 +8,7 @@
 // faces around the survivor that give the local frame of the details. The pyramid builder
 // (internal/pyramid_build.h) fills it through the recording calls at the end.
 
+#include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/array3.h>
 #include <cgal_wm/internal/indexed_mesh.h>
 
@@ -15,6 +16,8 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -70,19 +73,32 @@ void round_row_weights(const Row& row, float* out)
 struct Pyramid_rows {
   using P3 = std::array<double, 3>;
   using Frame = std::array<P3, 3>; // tangent, bitangent, normal
+  // Offsets into the row, entry and frame arrays. 32 bits hold 4.29e9 entries, about 76 a
+  // removed vertex, so a pyramid of up to about 50 million vertices; check_offset() refuses
+  // a larger one. (At that size the rows alone would take some 40 GB.)
+  using Offset = std::uint32_t;
 
   std::vector<Pyramid_step> steps;
   // weight rows: step st owns rows [step_row_begin[st], step_row_begin[st + 1]), the first
   // of them the removed vertex's; row r has the entries [row_begin[r], row_begin[r + 1])
-  std::vector<std::size_t> step_row_begin{0};
+  std::vector<Offset> step_row_begin{0};
   std::vector<Index> row_vertex;
-  std::vector<std::size_t> row_begin{0};
+  std::vector<Offset> row_begin{0};
   std::vector<Index> entry_vertex;
   // single precision, rounded by add_row(): a row that sums to one sums to exactly one
   std::vector<float> entry_weight;
   // faces around the survivor on level n-1, as (b, a) pairs with the normal (b - m) x (a - m)
-  std::vector<std::size_t> frame_begin{0};
+  std::vector<Offset> frame_begin{0};
   std::vector<Index> frame_vertex;
+
+  // `n` as an offset; throws Invalid_mesh_error when it does not fit in one.
+  static Offset check_offset(std::size_t n)
+  {
+    if (n > std::size_t(std::numeric_limits<Offset>::max()))
+      throw Invalid_mesh_error("cgal_wm: the mesh is too large for a pyramid (more than 2^32 relaxation weights, "
+                               "about 50 million vertices)");
+    return Offset(n);
+  }
 
   P3 apply_row(std::size_t r, const std::vector<P3>& s) const
   {
@@ -286,7 +302,7 @@ struct Pyramid_rows {
       entry_weight.push_back(0.f);
     }
     round_row_weights(row, &entry_weight[first]);
-    row_begin.push_back(entry_vertex.size());
+    row_begin.push_back(check_offset(entry_vertex.size()));
   }
   void add_frame_pair(Index b, Index a)
   {
@@ -295,8 +311,8 @@ struct Pyramid_rows {
   }
   void end_step()
   {
-    step_row_begin.push_back(row_vertex.size());
-    frame_begin.push_back(frame_vertex.size());
+    step_row_begin.push_back(check_offset(row_vertex.size()));
+    frame_begin.push_back(check_offset(frame_vertex.size()));
   }
 };
 

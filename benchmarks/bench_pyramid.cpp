@@ -57,12 +57,13 @@ double plain_edge_collapse_seconds(const Mesh& input, std::size_t target, bool f
   Mesh sm = input;
   std::size_t current = sm.number_of_vertices();
   const auto t0 = std::chrono::steady_clock::now();
-  SMS::GarlandHeckbert_plane_policies<Mesh, K> gh(sm);
-  cgal_wm::internal::Half_edge_placement<SMS::GarlandHeckbert_plane_policies<Mesh, K>> placement{&gh, !CGAL::is_closed(sm)};
+  using GH = SMS::GarlandHeckbert_plane_policies<Mesh, K>;
+  GH gh(sm);
+  const cgal_wm::internal::Quadric_half_edge_policies<Mesh, GH> policies(gh, !CGAL::is_closed(sm));
   cgal_wm::internal::Vertex_count_stop stop{&current, target};
   Counting_visitor visitor;
   visitor.current = &current;
-  const auto np = CGAL::parameters::get_cost(gh).get_placement(placement).visitor(visitor);
+  const auto np = CGAL::parameters::get_cost(policies.cost()).get_placement(policies.placement()).visitor(visitor);
   if (filtered)
     SMS::edge_collapse(sm, stop, np.filter(cgal_wm::internal::Quality_filter()));
   else

@@ -5,8 +5,12 @@
 #include "test_util.h"
 
 #include <cgal_wm/pyramid.h>
+#include <cgal_wm/internal/collapse_policies.h>
 #include <cgal_wm/internal/pyramid_rows.h>
 
+#include <CGAL/Surface_mesh_simplification/Edge_collapse_visitor_base.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/GarlandHeckbert_plane_policies.h>
+#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 #include <CGAL/boost/graph/generators.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
@@ -40,7 +44,73 @@ void require_same_steps(const Pyramid& p1, const Pyramid& p2)
   }
 }
 
+namespace SMS = CGAL::Surface_mesh_simplification;
+
+// Records every collapse as (v0, v1, the point kept, its cost) and counts the vertices left.
+struct Collapse_log : SMS::Edge_collapse_visitor_base<Mesh> {
+  struct Entry {
+    Mesh::Vertex_index v0, v1;
+    Point kept;
+    double cost;
+    bool operator==(const Entry& o) const { return v0 == o.v0 && v1 == o.v1 && kept == o.kept && cost == o.cost; }
+  };
+  std::vector<Entry>* entries;
+  std::size_t* current;
+  void OnSelected(const SMS::Edge_profile<Mesh>&, boost::optional<double> c, std::size_t, std::size_t)
+  {
+    last_cost = c ? *c : -1.;
+  }
+  void OnCollapsing(const SMS::Edge_profile<Mesh>& p, const boost::optional<Point>& placement)
+  {
+    entries->push_back({p.v0(), p.v1(), *placement, last_cost});
+  }
+  void OnCollapsed(const SMS::Edge_profile<Mesh>&, Mesh::Vertex_index) { --*current; }
+  double last_cost = -1.;
+};
+
+// The collapses of CGAL's edge_collapse on a copy of `m` down to `target` vertices with the
+// pyramid's filter and either its combined policies or the black-box GH cost and placement.
+std::vector<Collapse_log::Entry> collapses(const Mesh& m, std::size_t target, bool combined)
+{
+  Mesh sm = m;
+  using GH = SMS::GarlandHeckbert_plane_policies<Mesh, K>;
+  GH gh(sm);
+  std::vector<Collapse_log::Entry> out;
+  std::size_t current = sm.number_of_vertices();
+  Collapse_log log;
+  log.entries = &out;
+  log.current = &current;
+  cgal_wm::internal::Vertex_count_stop stop{&current, target};
+  const cgal_wm::internal::Quality_filter filter;
+  const bool border = !CGAL::is_closed(sm);
+  if (combined) {
+    const cgal_wm::internal::Quadric_half_edge_policies<Mesh, GH> policies(gh, border);
+    SMS::edge_collapse(sm, stop,
+                       CGAL::parameters::get_cost(policies.cost()).get_placement(policies.placement()).filter(filter).visitor(log));
+  } else {
+    const cgal_wm::internal::Half_edge_placement<GH> placement{&gh, border};
+    SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(gh).get_placement(placement).filter(filter).visitor(log));
+  }
+  return out;
+}
+
 } // namespace
+
+TEST_CASE("the combined quadric policies make the black-box policies' collapses, costs to the bit", "[pyramid]")
+{
+  for (const char* name : {"head", "elephant"}) { // with a border, closed
+    INFO(name);
+    const Mesh m = test::load(name);
+    const auto a = collapses(m, m.number_of_vertices() / 10, true);
+    const auto b = collapses(m, m.number_of_vertices() / 10, false);
+    REQUIRE(a.size() == m.number_of_vertices() - m.number_of_vertices() / 10);
+    REQUIRE(a.size() == b.size());
+    std::size_t same = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) same += a[i] == b[i];
+    CHECK(same == a.size());
+    for (const auto& e : a) REQUIRE(std::isfinite(e.cost));
+  }
+}
 
 TEST_CASE("synthesis of the analysis reproduces every test mesh to 1e-9 of the diagonal", "[pyramid]")
 {

@@ -9,7 +9,9 @@
 #include <cgal_wm/defaults.h>
 #include <cgal_wm/internal/array3.h>
 
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/internal/GarlandHeckbert_policy_base.h>
 #include <CGAL/boost/graph/helpers.h>
+#include <CGAL/tags.h>
 
 #include <boost/optional.hpp>
 
@@ -45,6 +47,107 @@ struct Half_edge_placement {
     if (!c0) return p.p1();
     return (*c0 <= *c1) ? p.p0() : p.p1();
   }
+};
+
+// The half-edge placement of Half_edge_placement with the Garland-Heckbert plane cost `GH`
+// (CGAL's GarlandHeckbert_plane_policies), and that cost, computed together. With the cost
+// called as a black box, every edge update sums the endpoints' quadrics three times: once for
+// each endpoint's cost in the placement, and once more when edge_collapse asks the cost of the
+// endpoint chosen. Here the placement sums them once, evaluates the endpoints with the same
+// arithmetic as GH (so every cost has the bits GH gives it), and leaves the chosen endpoint's
+// cost in `memo`, which the cost functor returns when edge_collapse asks for that edge and
+// point right after. Both functors share the memo through a pointer: edge_collapse copies
+// neither, but callers may.
+template <typename TriangleMesh, typename GH>
+struct Quadric_half_edge_policies {
+  using vertex_descriptor = typename boost::graph_traits<TriangleMesh>::vertex_descriptor;
+  using Mat_4 = typename GH::Mat_4;
+  using Col_4 = typename GH::Col_4;
+
+  struct Memo {
+    vertex_descriptor v0, v1;
+    int endpoint = -1; // 0 or 1: the cost below is that of p0 or p1; -1: none
+    double cost = 0.;
+  };
+
+  struct Placement {
+    const GH* gh;
+    bool has_border = true;
+    Memo* memo;
+
+    template <typename Profile>
+    boost::optional<typename Profile::Point> operator()(const Profile& p) const
+    {
+      int kept = -1;
+      if (has_border) {
+        const bool b0 = bool(CGAL::is_border(p.v0(), p.surface_mesh()));
+        const bool b1 = bool(CGAL::is_border(p.v1(), p.surface_mesh()));
+        if (b0 != b1) kept = b0 ? 0 : 1;
+      }
+      const Mat_4 combined =
+          CGAL::Surface_mesh_simplification::internal::combine_matrices(get(gh->vcm(), p.v0()), get(gh->vcm(), p.v1()));
+      auto cost_at = [&](const typename Profile::Point& x) {
+        const Col_4 pt = GH::point_to_homogenous_column(x);
+        return double((pt.transpose() * combined * pt)(0, 0)); // as GH's cost
+      };
+      double cost = 0.;
+      if (kept < 0) {
+        const double c0 = cost_at(p.p0()), c1 = cost_at(p.p1());
+        kept = c0 <= c1 ? 0 : 1;
+        cost = kept == 0 ? c0 : c1;
+      } else {
+        cost = cost_at(kept == 0 ? p.p0() : p.p1());
+      }
+      *memo = Memo{p.v0(), p.v1(), kept, cost};
+      return kept == 0 ? p.p0() : p.p1();
+    }
+  };
+
+  struct Cost {
+    const GH* gh;
+    Memo* memo;
+
+    // GH keeps the vertex quadrics up to date through these (edge_collapse calls them on the
+    // cost functor it is given); a collapse also ends what the memo knows.
+    using Update_tag = CGAL::Tag_true;
+    template <typename VertexPointMap, typename GeomTraits>
+    void initialize(const TriangleMesh& tm, const VertexPointMap vpm, const GeomTraits& gt) const
+    {
+      gh->initialize(tm, vpm, gt);
+      memo->endpoint = -1;
+    }
+    template <typename Profile>
+    void update_after_collapse(const Profile& p, const vertex_descriptor v_kept) const
+    {
+      gh->update_after_collapse(p, v_kept);
+      memo->endpoint = -1;
+    }
+
+    template <typename Profile>
+    boost::optional<typename Profile::FT> operator()(const Profile& p,
+                                                     const boost::optional<typename Profile::Point>& placement) const
+    {
+      if (placement && memo->endpoint >= 0 && memo->v0 == p.v0() && memo->v1 == p.v1() &&
+          *placement == (memo->endpoint == 0 ? p.p0() : p.p1()))
+        return typename Profile::FT(memo->cost);
+      return (*gh)(p, placement);
+    }
+  };
+
+  Quadric_half_edge_policies(const GH& gh, bool has_border)
+      : placement_{&gh, has_border, &memo_}, cost_{&gh, &memo_}
+  {
+  }
+  Quadric_half_edge_policies(const Quadric_half_edge_policies&) = delete; // the functors point at memo_
+  Quadric_half_edge_policies& operator=(const Quadric_half_edge_policies&) = delete;
+
+  const Placement& placement() const { return placement_; }
+  const Cost& cost() const { return cost_; }
+
+private:
+  Memo memo_;
+  Placement placement_;
+  Cost cost_;
 };
 
 // Refuses collapses that would fold a surviving triangle (normal turned by more than

@@ -145,8 +145,9 @@ inline void record_collapses(Pyramid_working_mesh& w, const Pyramid_settings& se
   const bool closed = CGAL::is_closed(sm); // collapses never open a closed mesh
   std::size_t current = num_vertices(sm);
   bool missed = false;
-  SMS::GarlandHeckbert_plane_policies<SM, Pyramid_working_mesh::Kernel> gh(sm);
-  Half_edge_placement<SMS::GarlandHeckbert_plane_policies<SM, Pyramid_working_mesh::Kernel>> placement{&gh, !closed};
+  using GH = SMS::GarlandHeckbert_plane_policies<SM, Pyramid_working_mesh::Kernel>;
+  GH gh(sm);
+  const Quadric_half_edge_policies<SM, GH> policies(gh, !closed);
   rows.reserve(current - coarse_vertices);
   std::vector<std::pair<SM::Vertex_index, double>> scratch;
   Vertex_count_stop stop{&current, coarse_vertices};
@@ -159,7 +160,11 @@ inline void record_collapses(Pyramid_working_mesh& w, const Pyramid_settings& se
   visitor.options.relax_boundary = settings.relax_boundary;
   visitor.options.may_have_border = !closed;
   visitor.missed_collapse = &missed;
-  SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(gh).get_placement(placement).filter(filter).visitor(visitor));
+  SMS::edge_collapse(sm, stop,
+                     CGAL::parameters::get_cost(policies.cost())
+                         .get_placement(policies.placement())
+                         .filter(filter)
+                         .visitor(visitor));
   if (missed)
     throw Invalid_mesh_error("cgal_wm: the simplification collapsed an edge outside the recorded sequence "
                              "(zero-length edge); clean the mesh first");

@@ -151,7 +151,7 @@ public:
   const std::vector<Face>& coarse_faces() const { return coarse_faces_; }
   /// The analysis of the input mesh down to the coarsest level: `analyze(original_positions())`,
   /// computed on each call (one pass over the rows, about the cost of a synthesis; the
-  /// pyramid does not keep it, which saves about 170 bytes a vertex).
+  /// pyramid does not keep it, which saves about 160 bytes a vertex).
   Analysis original_analysis() const { return analyze(original_); }
   /// The settings the pyramid was built with.
   const Pyramid_settings& settings() const { return settings_; }

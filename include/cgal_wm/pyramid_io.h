@@ -10,11 +10,12 @@
 /// mark, the build settings, every recorded array, and a SHA-256 digest of all that precedes
 /// it. Reading checks the digest first (a damaged or truncated file is refused), then every
 /// index and range of the arrays (a file that passes is safe to use: no operation of the
-/// pyramid reads out of bounds), and recomputes what is derived (the removal steps). The digest detects damage, not forgery; a caller that loads a pyramid
-/// for an original checks it against that original (the `Watermark_detector` constructor that
-/// takes a pyramid does). A pyramid round-trips bit for bit: every position is stored as the
-/// double it is, every weight as the float the pyramid holds (format version 2; version 1,
-/// with double weights, is refused with a request to rebuild).
+/// pyramid reads out of bounds), and recomputes what is derived (the removal steps). The
+/// digest detects damage, not forgery; a caller that loads a pyramid for an original checks it
+/// against that original (the `Watermark_detector` constructor that takes a pyramid does). A
+/// pyramid round-trips bit for bit: every position is stored as the double it is, every weight
+/// as the float the pyramid holds (format version 2; version 1, with double weights, is
+/// refused with a request to rebuild).
 
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/sha256.h>

@@ -15,7 +15,10 @@
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 
+#include <boost/property_map/property_map.hpp>
+
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 using test::K;
@@ -178,6 +181,84 @@ TEST_CASE("stored weights are single-precision roundings that keep a row's sum o
   std::vector<float> out(3);
   cgal_wm::internal::round_row_weights(other, out.data());
   CHECK(out == std::vector<float>{0.3f, 0.1f, float(1. / 3.)});
+}
+
+TEST_CASE("a step's vertices are one-byte places in its table, or verbatim beyond 256 of them", "[pyramid]")
+{
+  using Rows = cgal_wm::internal::Pyramid_rows;
+  using Row = std::vector<std::pair<std::uint32_t, double>>;
+  const boost::typed_identity_property_map<std::uint32_t> ids;
+  auto uniform = [](std::vector<std::uint32_t> vs) {
+    Row row;
+    for (auto v : vs) row.emplace_back(v, 1. / double(vs.size()));
+    return row;
+  };
+  std::vector<std::uint32_t> many; // 300 distinct vertices: more than a table addresses
+  for (std::uint32_t v = 100; v < 400; ++v) many.push_back(v);
+  // step by step: (row vertex, its entries) and the frame vertices
+  struct Step {
+    std::uint32_t removed, survivor;
+    std::vector<std::pair<std::uint32_t, std::vector<std::uint32_t>>> rows;
+    std::vector<std::uint32_t> frame;
+  };
+  const std::vector<Step> steps{
+      {0, 1, {{0, {1, 2, 3}}, {1, {0, 2, 5, 1}}}, {2, 3, 3, 5}},
+      {10, 11, {{10, many}, {11, {10, 400, 401}}}, {100, 101}},
+      {2, 3, {{2, {3, 5, 1}}, {3, {2, 5}}}, {5, 1}}, // names vertices of step 0 again
+  };
+  Rows r;
+  r.reserve(steps.size(), 1000);
+  for (const Step& st : steps) {
+    r.begin_step(st.removed, st.survivor);
+    for (const auto& [v, entries] : st.rows) r.add_row(v, uniform(entries), ids);
+    for (std::size_t k = 0; k < st.frame.size(); k += 2) r.add_frame_pair(st.frame[k], st.frame[k + 1]);
+    r.end_step();
+  }
+  r.end_recording();
+
+  REQUIRE(r.number_of_rows() == 6);
+  std::vector<std::uint32_t> all_rows, all_entries, all_frames;
+  std::size_t row = 0;
+  for (std::size_t s = 0; s < steps.size(); ++s) {
+    INFO("step " << s);
+    const std::size_t table = r.step_vertex_begin[s + 1] - r.step_vertex_begin[s];
+    if (s == 1)
+      CHECK(table > Rows::local_table_limit);
+    else
+      CHECK(table <= Rows::local_table_limit);
+    for (const auto& [v, entries] : steps[s].rows) {
+      CHECK(r.step_of_row(row) == s);
+      CHECK(r.row_vertex(row) == v);
+      const auto got = r.row_entries(row);
+      REQUIRE(got.size() == entries.size());
+      for (std::size_t e = 0; e < got.size(); ++e) {
+        CHECK(got[e].first == entries[e]);
+        CHECK(std::abs(got[e].second - 1. / double(entries.size())) <= 1e-7);
+      }
+      all_rows.push_back(v);
+      all_entries.insert(all_entries.end(), entries.begin(), entries.end());
+      ++row;
+    }
+    all_frames.insert(all_frames.end(), steps[s].frame.begin(), steps[s].frame.end());
+  }
+  // the table of step 0 holds its 5 distinct vertices once each
+  CHECK(r.step_vertex_begin[1] == 5);
+  auto listed = [&](Rows::Part part) {
+    std::vector<std::uint32_t> out;
+    r.for_each_vertex(part, [&](std::uint32_t v) { out.push_back(v); });
+    return out;
+  };
+  CHECK(listed(Rows::Part::rows) == all_rows);
+  CHECK(listed(Rows::Part::entries) == all_entries);
+  CHECK(listed(Rows::Part::frames) == all_frames);
+  // what a file holds sets the same tables and places again
+  Rows again = r;
+  again.set_vertices(all_rows, all_entries, all_frames, 1000);
+  CHECK(again.step_vertex_begin == r.step_vertex_begin);
+  CHECK(again.step_vertex == r.step_vertex);
+  CHECK(again.row_local == r.row_local);
+  CHECK(again.entry_local == r.entry_local);
+  CHECK(again.frame_local == r.frame_local);
 }
 
 TEST_CASE("the analysis does not depend on where the mesh lies", "[pyramid]")

@@ -12,6 +12,8 @@
 #include <CGAL/boost/graph/Euler_operations.h>
 #include <CGAL/boost/graph/generators.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <sstream>
@@ -144,6 +146,46 @@ TEST_CASE("a saved pyramid reads back bit for bit and writes the same bytes agai
   CHECK_FALSE(v.settings().relax_boundary);
   CHECK(v.settings().max_normal_change == 45.);
   CHECK(v.settings() != read_bytes(bytes_of(cgal_wm::build_pyramid(m, 200))).settings());
+}
+
+TEST_CASE("a pyramid whose steps name hundreds of vertices reconstructs and reads back", "[pyramid][pyramid_io]")
+{
+  // A bipyramid over a 400-gon: each apex has 400 neighbours, so a collapse on the equator
+  // names more vertices than a step's table addresses and is stored verbatim.
+  const std::size_t k = 400;
+  Mesh m;
+  std::vector<Mesh::Vertex_index> ring;
+  for (std::size_t i = 0; i < k; ++i) {
+    const double a = 2. * M_PI * double(i) / double(k);
+    ring.push_back(m.add_vertex(Point(std::cos(a), std::sin(a), 0.03 * std::sin(7. * a))));
+  }
+  const auto top = m.add_vertex(Point(0., 0., 1.)), bottom = m.add_vertex(Point(0., 0., -1.2));
+  for (std::size_t i = 0; i < k; ++i) {
+    m.add_face(ring[i], ring[(i + 1) % k], top);
+    m.add_face(ring[(i + 1) % k], ring[i], bottom);
+  }
+  REQUIRE(m.number_of_faces() == 2 * k);
+  REQUIRE(CGAL::is_closed(m));
+  const Pyramid p = cgal_wm::build_pyramid(m, k / 2);
+  REQUIRE(p.number_of_steps() > 0);
+  std::size_t widest = 0;
+  for (std::size_t s = 0; s < p.number_of_steps(); ++s) {
+    std::vector<cgal_wm::internal::Index> named;
+    const auto [r0, r1] = p.step_rows(s);
+    for (std::size_t r = r0; r < r1; ++r) {
+      named.push_back(p.row_vertex(r));
+      for (const auto& e : p.row_weights(r)) named.push_back(e.first);
+    }
+    std::sort(named.begin(), named.end());
+    widest = std::max(widest, std::size_t(std::unique(named.begin(), named.end()) - named.begin()));
+  }
+  CHECK(widest > cgal_wm::internal::Pyramid_rows::local_table_limit);
+  const auto back = p.synthesize(p.original_analysis());
+  CHECK(test::max_distance(back, p.original_positions()) <= 1e-9 * test::diagonal(m));
+  const std::string bytes = bytes_of(p);
+  const Pyramid q = read_bytes(bytes);
+  CHECK(bytes_of(q) == bytes);
+  CHECK(q.synthesize(q.original_analysis()) == back);
 }
 
 TEST_CASE("a damaged pyramid file is refused", "[pyramid][pyramid_io][errors]")

@@ -130,18 +130,12 @@ public:
     return {rows_.step_row_begin[s], rows_.step_row_begin[s + 1]};
   }
   /// The vertex of a weight row.
-  Index row_vertex(std::size_t r) const { return rows_.row_vertex[r]; }
+  Index row_vertex(std::size_t r) const { return rows_.row_vertex(r); }
   /// The relaxation weights of a row: `(vertex, weight)` pairs computed on the finer level of
   /// the step, from the original positions.
-  std::vector<std::pair<Index, double>> row_weights(std::size_t r) const
-  {
-    std::vector<std::pair<Index, double>> out;
-    for (std::size_t e = rows_.row_begin[r]; e < rows_.row_begin[r + 1]; ++e)
-      out.emplace_back(rows_.entry_vertex[e], rows_.entry_weight[e]);
-    return out;
-  }
+  std::vector<std::pair<Index, double>> row_weights(std::size_t r) const { return rows_.row_entries(r); }
   /// Total number of weight rows (and of details of a complete analysis).
-  std::size_t number_of_rows() const { return rows_.row_vertex.size(); }
+  std::size_t number_of_rows() const { return rows_.number_of_rows(); }
 
   /// The positions of the input mesh.
   const std::vector<Point_3>& original_positions() const { return original_; }

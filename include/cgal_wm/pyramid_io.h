@@ -69,6 +69,18 @@ public:
       at += sizeof(Stored);
     }
   }
+  // The vertices of one part of the rows, decoded step by step, as a length and 32-bit values.
+  void put_vertices(const Pyramid_rows& r, Pyramid_rows::Part part, std::size_t count)
+  {
+    put(std::uint64_t(count));
+    std::size_t at = bytes_.size();
+    bytes_.resize(at + count * sizeof(std::uint32_t));
+    r.for_each_vertex(part, [&](Index v) {
+      const std::uint32_t y(v);
+      std::memcpy(&bytes_[at], &y, sizeof y);
+      at += sizeof y;
+    });
+  }
   std::string& bytes() { return bytes_; }
 
 private:
@@ -147,13 +159,14 @@ struct Pyramid_file {
       steps.push_back(s.survivor);
     }
     w.put_array<std::uint32_t>(steps);
+    using Part = Pyramid_rows::Part;
     w.put_array<std::uint64_t>(r.step_row_begin);
-    w.put_array<std::uint32_t>(r.row_vertex);
+    w.put_vertices(r, Part::rows, r.number_of_rows());
     w.put_array<std::uint64_t>(r.row_begin);
-    w.put_array<std::uint32_t>(r.entry_vertex);
+    w.put_vertices(r, Part::entries, r.number_of_entries());
     w.put_array<float>(r.entry_weight);
     w.put_array<std::uint64_t>(r.frame_begin);
-    w.put_array<std::uint32_t>(r.frame_vertex);
+    w.put_vertices(r, Part::frames, r.number_of_frame_vertices());
     const Sha256_digest d = sha256(w.bytes());
     w.bytes().append(reinterpret_cast<const char*>(d.data()), d.size());
     return std::move(w.bytes());
@@ -212,12 +225,12 @@ struct Pyramid_file {
     Pyramid_rows& r = p.rows_;
     const auto steps = in.get_array<std::uint32_t>("steps");
     r.step_row_begin = offsets(in.get_array<std::uint64_t>("step rows"), in);
-    r.row_vertex = indices(in.get_array<std::uint32_t>("row vertices"), N, "row vertices", in);
+    const auto row_vertex = indices(in.get_array<std::uint32_t>("row vertices"), N, "row vertices", in);
     r.row_begin = offsets(in.get_array<std::uint64_t>("row entries"), in);
-    r.entry_vertex = indices(in.get_array<std::uint32_t>("entry vertices"), N, "entry vertices", in);
+    const auto entry_vertex = indices(in.get_array<std::uint32_t>("entry vertices"), N, "entry vertices", in);
     r.entry_weight = in.get_array<float>("weights");
     r.frame_begin = offsets(in.get_array<std::uint64_t>("frame pairs"), in);
-    r.frame_vertex = indices(in.get_array<std::uint32_t>("frame vertices"), N, "frame vertices", in);
+    const auto frame_vertex = indices(in.get_array<std::uint32_t>("frame vertices"), N, "frame vertices", in);
     if (!in.at_end()) in.fail("it has bytes after its last array");
 
     // the collapse sequence: S < N steps, each removing a present vertex into a present one
@@ -249,23 +262,24 @@ struct Pyramid_file {
     }
 
     // step s owns rows [step_row_begin[s], step_row_begin[s + 1]), at least the removed vertex's
-    if (r.step_row_begin.size() != S + 1 || r.step_row_begin.back() != r.row_vertex.size())
+    if (r.step_row_begin.size() != S + 1 || r.step_row_begin.back() != row_vertex.size())
       in.fail("the step rows do not cover the rows");
     for (std::size_t s = 0; s < S; ++s) {
       if (r.step_row_begin[s + 1] <= r.step_row_begin[s]) in.fail("step " + std::to_string(s) + " has no rows");
-      if (r.row_vertex[r.step_row_begin[s]] != r.steps[s].removed)
+      if (row_vertex[r.step_row_begin[s]] != r.steps[s].removed)
         in.fail("the first row of step " + std::to_string(s) + " is not its removed vertex");
     }
-    if (r.row_begin.size() != r.row_vertex.size() + 1 || r.row_begin.back() != r.entry_vertex.size())
+    if (r.row_begin.size() != row_vertex.size() + 1 || r.row_begin.back() != entry_vertex.size())
       in.fail("the row entries do not cover the entries");
-    if (r.entry_weight.size() != r.entry_vertex.size()) in.fail("there are not as many weights as entries");
+    if (r.entry_weight.size() != entry_vertex.size()) in.fail("there are not as many weights as entries");
     for (std::size_t e = 0; e < r.entry_weight.size(); ++e)
       if (!std::isfinite(r.entry_weight[e])) in.fail("weight " + std::to_string(e) + " is not finite");
-    if (r.frame_begin.size() != S + 1 || r.frame_begin.back() != r.frame_vertex.size())
+    if (r.frame_begin.size() != S + 1 || r.frame_begin.back() != frame_vertex.size())
       in.fail("the frame pairs do not cover the frame vertices");
     for (std::size_t s = 0; s < S; ++s)
       if ((r.frame_begin[s + 1] - r.frame_begin[s]) % 2)
         in.fail("the frame of step " + std::to_string(s) + " is not pairs");
+    r.set_vertices(row_vertex, entry_vertex, frame_vertex, N);
     return p;
   }
 

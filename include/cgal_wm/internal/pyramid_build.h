@@ -148,7 +148,7 @@ inline void record_collapses(Pyramid_working_mesh& w, const Pyramid_settings& se
   using GH = SMS::GarlandHeckbert_plane_policies<SM, Pyramid_working_mesh::Kernel>;
   GH gh(sm);
   const Quadric_half_edge_policies<SM, GH> policies(gh, !closed);
-  rows.reserve(current - coarse_vertices);
+  rows.reserve(current - coarse_vertices, current);
   std::vector<std::pair<SM::Vertex_index, double>> scratch;
   Vertex_count_stop stop{&current, coarse_vertices};
   Pyramid_recorder<SM, Pyramid_working_mesh::Id_map> visitor;
@@ -165,6 +165,7 @@ inline void record_collapses(Pyramid_working_mesh& w, const Pyramid_settings& se
                          .get_placement(policies.placement())
                          .filter(filter)
                          .visitor(visitor));
+  rows.end_recording();
   if (missed)
     throw Invalid_mesh_error("cgal_wm: the simplification collapsed an edge outside the recorded sequence "
                              "(zero-length edge); clean the mesh first");

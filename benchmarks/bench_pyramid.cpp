@@ -58,8 +58,7 @@ double plain_edge_collapse_seconds(const Mesh& input, std::size_t target, bool f
   std::size_t current = sm.number_of_vertices();
   const auto t0 = std::chrono::steady_clock::now();
   using GH = SMS::GarlandHeckbert_plane_policies<Mesh, K>;
-  GH gh(sm);
-  const cgal_wm::internal::Quadric_half_edge_policies<Mesh, GH> policies(gh, !CGAL::is_closed(sm));
+  const cgal_wm::internal::Quadric_half_edge_policies<Mesh, GH> policies(sm, !CGAL::is_closed(sm));
   cgal_wm::internal::Vertex_count_stop stop{&current, target};
   Counting_visitor visitor;
   visitor.current = &current;

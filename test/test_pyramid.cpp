@@ -77,7 +77,6 @@ std::vector<Collapse_log::Entry> collapses(const Mesh& m, std::size_t target, bo
 {
   Mesh sm = m;
   using GH = SMS::GarlandHeckbert_plane_policies<Mesh, K>;
-  GH gh(sm);
   std::vector<Collapse_log::Entry> out;
   std::size_t current = sm.number_of_vertices();
   Collapse_log log;
@@ -87,10 +86,11 @@ std::vector<Collapse_log::Entry> collapses(const Mesh& m, std::size_t target, bo
   const cgal_wm::internal::Quality_filter filter;
   const bool border = !CGAL::is_closed(sm);
   if (combined) {
-    const cgal_wm::internal::Quadric_half_edge_policies<Mesh, GH> policies(gh, border);
+    const cgal_wm::internal::Quadric_half_edge_policies<Mesh, GH> policies(sm, border);
     SMS::edge_collapse(sm, stop,
                        CGAL::parameters::get_cost(policies.cost()).get_placement(policies.placement()).filter(filter).visitor(log));
   } else {
+    const GH gh(sm);
     const cgal_wm::internal::Half_edge_placement<GH> placement{&gh, border};
     SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(gh).get_placement(placement).filter(filter).visitor(log));
   }

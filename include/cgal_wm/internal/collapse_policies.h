@@ -23,10 +23,21 @@
 namespace cgal_wm {
 namespace internal {
 
+// The endpoint a half-edge collapse must keep: 0 or 1 when exactly one endpoint of the edge
+// is on the border (so that the border polygon only loses vertices and never moves inwards),
+// -1 when the cost decides. `has_border` is false for a closed mesh (collapses never open
+// one), which skips the test.
+template <typename Profile>
+int border_endpoint(const Profile& p, bool has_border)
+{
+  if (!has_border) return -1;
+  const bool b0 = bool(CGAL::is_border(p.v0(), p.surface_mesh()));
+  const bool b1 = bool(CGAL::is_border(p.v1(), p.surface_mesh()));
+  return b0 == b1 ? -1 : b0 ? 0 : 1;
+}
+
 // Half-edge placement: returns the endpoint at which the cost functor (the Garland-Heckbert
-// quadric of the pair) is smaller. When exactly one endpoint is on the border it is the one
-// kept, so that the border polygon only loses vertices and never moves inwards.
-// `has_border` is false for a closed mesh (collapses never open one), which skips the test.
+// quadric of the pair) is smaller, or the one border_endpoint() keeps.
 template <typename Cost>
 struct Half_edge_placement {
   const Cost* cost;
@@ -35,11 +46,7 @@ struct Half_edge_placement {
   template <typename Profile>
   boost::optional<typename Profile::Point> operator()(const Profile& p) const
   {
-    if (has_border) {
-      const bool b0 = bool(CGAL::is_border(p.v0(), p.surface_mesh()));
-      const bool b1 = bool(CGAL::is_border(p.v1(), p.surface_mesh()));
-      if (b0 != b1) return b0 ? p.p0() : p.p1();
-    }
+    if (const int kept = border_endpoint(p, has_border); kept >= 0) return kept == 0 ? p.p0() : p.p1();
     const auto c0 = (*cost)(p, boost::optional<typename Profile::Point>(p.p0()));
     const auto c1 = (*cost)(p, boost::optional<typename Profile::Point>(p.p1()));
     if (!c0 && !c1) return boost::none;
@@ -49,20 +56,30 @@ struct Half_edge_placement {
   }
 };
 
-// The half-edge placement of Half_edge_placement with the Garland-Heckbert plane cost `GH`
-// (CGAL's GarlandHeckbert_plane_policies), and that cost, computed together. With the cost
-// called as a black box, every edge update sums the endpoints' quadrics three times: once for
-// each endpoint's cost in the placement, and once more when edge_collapse asks the cost of the
-// endpoint chosen. Here the placement sums them once, evaluates the endpoints with the same
-// arithmetic as GH (so every cost has the bits GH gives it), and leaves the chosen endpoint's
-// cost in `memo`, which the cost functor returns when edge_collapse asks for that edge and
-// point right after. Both functors share the memo through a pointer: edge_collapse copies
+// The half-edge placement of Half_edge_placement with the Garland-Heckbert plane cost of
+// `GH` (CGAL's GarlandHeckbert_plane_policies), and that cost, computed together and with
+// the vertex quadrics kept in half the memory; every quadric, cost and collapse has the bits
+// GH gives it.
+// - With the cost called as a black box, every edge update sums the endpoints' quadrics three
+//   times: once for each endpoint's cost in the placement, and once more when edge_collapse
+//   asks the cost of the endpoint chosen. Here the placement sums them once, evaluates both
+//   endpoints with GH's expression, and leaves the chosen endpoint's cost in `memo`, which the
+//   cost functor returns when edge_collapse asks for that edge and point right after.
+// - GH keeps a 4x4 matrix (128 bytes) a vertex. A quadric is symmetric to the bit (a sum of
+//   outer products p p^T and their multiples), so here a vertex keeps its 10 distinct values
+//   (80 bytes), summed in GH's order, and a cost expands them back into the matrix GH would
+//   have.
+// Both functors share the memo and the quadrics through pointers: edge_collapse copies
 // neither, but callers may.
 template <typename TriangleMesh, typename GH>
 struct Quadric_half_edge_policies {
   using vertex_descriptor = typename boost::graph_traits<TriangleMesh>::vertex_descriptor;
+  using face_descriptor = typename boost::graph_traits<TriangleMesh>::face_descriptor;
+  using halfedge_descriptor = typename boost::graph_traits<TriangleMesh>::halfedge_descriptor;
   using Mat_4 = typename GH::Mat_4;
   using Col_4 = typename GH::Col_4;
+  using Quadric = std::array<double, 10>; // the upper triangle, row by row
+  using Quadric_map = typename boost::property_map<TriangleMesh, CGAL::dynamic_vertex_property_t<Quadric>>::type;
 
   struct Memo {
     vertex_descriptor v0, v1;
@@ -70,82 +87,124 @@ struct Quadric_half_edge_policies {
     double cost = 0.;
   };
 
+  struct Shared {
+    Quadric_map quadrics;
+    typename GH::Quadric_calculator calculator;
+    double discontinuity_multiplier;
+    Memo memo;
+
+    static void add(Quadric& q, const Mat_4& m)
+    {
+      for (int i = 0, k = 0; i < 4; ++i)
+        for (int j = i; j < 4; ++j, ++k) q[k] = q[k] + m(i, j);
+    }
+    static Quadric sum(const Quadric& a, const Quadric& b)
+    {
+      Quadric q;
+      for (int k = 0; k < 10; ++k) q[k] = a[k] + b[k];
+      return q;
+    }
+    // The combined quadric of an edge's endpoints, as the matrix GH sums.
+    Mat_4 combined(vertex_descriptor v0, vertex_descriptor v1) const
+    {
+      const Quadric q = sum(get(quadrics, v0), get(quadrics, v1));
+      Mat_4 m;
+      for (int i = 0, k = 0; i < 4; ++i)
+        for (int j = i; j < 4; ++j, ++k) m(i, j) = m(j, i) = q[k];
+      return m;
+    }
+    template <typename Point>
+    static double cost_at(const Mat_4& m, const Point& x)
+    {
+      const Col_4 pt = GH::point_to_homogenous_column(x);
+      return double((pt.transpose() * m * pt)(0, 0)); // GH's expression
+    }
+  };
+
   struct Placement {
-    const GH* gh;
+    Shared* shared;
     bool has_border = true;
-    Memo* memo;
 
     template <typename Profile>
     boost::optional<typename Profile::Point> operator()(const Profile& p) const
     {
-      int kept = -1;
-      if (has_border) {
-        const bool b0 = bool(CGAL::is_border(p.v0(), p.surface_mesh()));
-        const bool b1 = bool(CGAL::is_border(p.v1(), p.surface_mesh()));
-        if (b0 != b1) kept = b0 ? 0 : 1;
-      }
-      const Mat_4 combined =
-          CGAL::Surface_mesh_simplification::internal::combine_matrices(get(gh->vcm(), p.v0()), get(gh->vcm(), p.v1()));
-      auto cost_at = [&](const typename Profile::Point& x) {
-        const Col_4 pt = GH::point_to_homogenous_column(x);
-        return double((pt.transpose() * combined * pt)(0, 0)); // as GH's cost
-      };
+      int kept = border_endpoint(p, has_border);
+      const Mat_4 m = shared->combined(p.v0(), p.v1());
       double cost = 0.;
       if (kept < 0) {
-        const double c0 = cost_at(p.p0()), c1 = cost_at(p.p1());
+        const double c0 = Shared::cost_at(m, p.p0()), c1 = Shared::cost_at(m, p.p1());
         kept = c0 <= c1 ? 0 : 1;
         cost = kept == 0 ? c0 : c1;
       } else {
-        cost = cost_at(kept == 0 ? p.p0() : p.p1());
+        cost = Shared::cost_at(m, kept == 0 ? p.p0() : p.p1());
       }
-      *memo = Memo{p.v0(), p.v1(), kept, cost};
+      shared->memo = Memo{p.v0(), p.v1(), kept, cost};
       return kept == 0 ? p.p0() : p.p1();
     }
   };
 
   struct Cost {
-    const GH* gh;
-    Memo* memo;
+    Shared* shared;
 
-    // GH keeps the vertex quadrics up to date through these (edge_collapse calls them on the
-    // cost functor it is given); a collapse also ends what the memo knows.
+    // edge_collapse keeps the vertex quadrics up to date through these (it calls them on the
+    // cost functor it is given), in GH's order; a collapse also ends what the memo knows.
     using Update_tag = CGAL::Tag_true;
     template <typename VertexPointMap, typename GeomTraits>
     void initialize(const TriangleMesh& tm, const VertexPointMap vpm, const GeomTraits& gt) const
     {
-      gh->initialize(tm, vpm, gt);
-      memo->endpoint = -1;
+      for (vertex_descriptor v : vertices(tm)) put(shared->quadrics, v, Quadric{});
+      for (face_descriptor f : faces(tm)) {
+        const Mat_4 face = shared->calculator.construct_quadric_from_face(f, tm, vpm, gt);
+        for (halfedge_descriptor h : halfedges_around_face(halfedge(f, tm), tm)) {
+          const vertex_descriptor vs = source(h, tm), vt = target(h, tm);
+          Quadric qs = get(shared->quadrics, vs);
+          Shared::add(qs, face);
+          if (is_border_edge(h, tm)) {
+            const Mat_4 edge = shared->discontinuity_multiplier * shared->calculator.construct_quadric_from_edge(h, tm, vpm, gt);
+            Shared::add(qs, edge);
+            Quadric qt = get(shared->quadrics, vt);
+            Shared::add(qt, edge);
+            put(shared->quadrics, vt, qt);
+          }
+          put(shared->quadrics, vs, qs);
+        }
+      }
+      shared->memo.endpoint = -1;
     }
     template <typename Profile>
     void update_after_collapse(const Profile& p, const vertex_descriptor v_kept) const
     {
-      gh->update_after_collapse(p, v_kept);
-      memo->endpoint = -1;
+      put(shared->quadrics, v_kept, Shared::sum(get(shared->quadrics, p.v0()), get(shared->quadrics, p.v1())));
+      shared->memo.endpoint = -1;
     }
 
     template <typename Profile>
     boost::optional<typename Profile::FT> operator()(const Profile& p,
                                                      const boost::optional<typename Profile::Point>& placement) const
     {
-      if (placement && memo->endpoint >= 0 && memo->v0 == p.v0() && memo->v1 == p.v1() &&
-          *placement == (memo->endpoint == 0 ? p.p0() : p.p1()))
-        return typename Profile::FT(memo->cost);
-      return (*gh)(p, placement);
+      if (!placement) return boost::none;
+      const Memo& memo = shared->memo;
+      if (memo.endpoint >= 0 && memo.v0 == p.v0() && memo.v1 == p.v1() &&
+          *placement == (memo.endpoint == 0 ? p.p0() : p.p1()))
+        return typename Profile::FT(memo.cost);
+      return typename Profile::FT(Shared::cost_at(shared->combined(p.v0(), p.v1()), *placement));
     }
   };
 
-  Quadric_half_edge_policies(const GH& gh, bool has_border)
-      : placement_{&gh, has_border, &memo_}, cost_{&gh, &memo_}
+  // `discontinuity_multiplier` weighs the border edges' quadrics, as GH's argument of that name.
+  Quadric_half_edge_policies(TriangleMesh& tm, bool has_border, double discontinuity_multiplier = 100.)
+      : shared_{get(CGAL::dynamic_vertex_property_t<Quadric>(), tm), {}, discontinuity_multiplier, {}},
+        placement_{&shared_, has_border}, cost_{&shared_}
   {
   }
-  Quadric_half_edge_policies(const Quadric_half_edge_policies&) = delete; // the functors point at memo_
+  Quadric_half_edge_policies(const Quadric_half_edge_policies&) = delete; // the functors point at shared_
   Quadric_half_edge_policies& operator=(const Quadric_half_edge_policies&) = delete;
 
   const Placement& placement() const { return placement_; }
   const Cost& cost() const { return cost_; }
 
 private:
-  Memo memo_;
+  Shared shared_;
   Placement placement_;
   Cost cost_;
 };

@@ -146,8 +146,7 @@ inline void record_collapses(Pyramid_working_mesh& w, const Pyramid_settings& se
   std::size_t current = num_vertices(sm);
   bool missed = false;
   using GH = SMS::GarlandHeckbert_plane_policies<SM, Pyramid_working_mesh::Kernel>;
-  GH gh(sm);
-  const Quadric_half_edge_policies<SM, GH> policies(gh, !closed);
+  const Quadric_half_edge_policies<SM, GH> policies(sm, !closed);
   rows.reserve(current - coarse_vertices, current);
   std::vector<std::pair<SM::Vertex_index, double>> scratch;
   Vertex_count_stop stop{&current, coarse_vertices};

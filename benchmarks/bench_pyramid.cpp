@@ -1,8 +1,9 @@
 // Copyright (c) 2026 The cgal_wm authors. SPDX-License-Identifier: GPL-3.0-or-later
 //
-// bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R] [--collapse-only]
+// bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--sqrt3 K] [--repeat R] [--collapse-only]
 //
-// Builds the pyramid of MESH (optionally Loop-subdivided K times first) down to
+// Builds the pyramid of MESH (optionally Loop-subdivided, then sqrt(3)-subdivided, K times
+// each first; a subdivision step multiplies the vertices by about 4 and 3) down to
 // COARSE_VERTICES (default: a tenth of the vertices) and, in the same run and on a copy of the
 // same mesh, plain CGAL edge_collapse to the same vertex count with the same Garland-Heckbert
 // cost and half-edge placement: once alone, and once also with the pyramid's collapse filter
@@ -74,11 +75,12 @@ double plain_edge_collapse_seconds(const Mesh& input, std::size_t target, bool f
 
 int main(int argc, char** argv)
 {
-  std::size_t loop = 0, repeat = 3;
+  std::size_t loop = 0, sqrt3 = 0, repeat = 3;
   bool collapse_only = false;
   bench::Command_line cl("bench_pyramid",
-                         "usage: bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--repeat R] [--collapse-only]\n");
+                         "usage: bench_pyramid MESH [COARSE_VERTICES] [--loop K] [--sqrt3 K] [--repeat R] [--collapse-only]\n");
   cl.integer("--loop", loop, 0, 6, "  --loop K    Loop-subdivide the mesh K times first (default 0, at most 6)\n")
+      .integer("--sqrt3", sqrt3, 0, 8, "  --sqrt3 K   then sqrt(3)-subdivide it K times (default 0, at most 8)\n")
       .integer("--repeat", repeat, 1, 999999999, "  --repeat R  runs, medians reported (default 3)\n")
       .flag("--collapse-only", collapse_only,
             "  --collapse-only  only the filtered edge_collapse, no pyramid: its time and peak memory\n");
@@ -90,6 +92,7 @@ int main(int argc, char** argv)
     return 2;
   }
   if (loop) CGAL::Subdivision_method_3::Loop_subdivision(mesh, CGAL::parameters::number_of_iterations(unsigned(loop)));
+  if (sqrt3) CGAL::Subdivision_method_3::Sqrt3_subdivision(mesh, CGAL::parameters::number_of_iterations(unsigned(sqrt3)));
   const std::size_t n = mesh.number_of_vertices();
   const std::size_t coarse = positional.size() > 1 ? std::stoul(positional[1]) : std::max<std::size_t>(4, n / 10);
 
@@ -97,6 +100,7 @@ int main(int argc, char** argv)
     nlohmann::json out;
     out["mesh"] = positional[0];
     out["loop_subdivisions"] = loop;
+    out["sqrt3_subdivisions"] = sqrt3;
     out["vertices"] = n;
     out["requested_coarse_vertices"] = coarse;
     out["runs"] = repeat;

@@ -7,8 +7,9 @@
 /// one suspect) is paid once per original rather than once per run.
 ///
 /// The file is binary and versioned: a 16-byte signature, the format version, a byte-order
-/// mark, the build settings, every recorded array, and a SHA-256 digest of all that precedes
-/// it. Reading checks the digest first (a damaged or truncated file is refused), then every
+/// mark, the build settings, every recorded array (the vertices a step names as 32-bit
+/// indices, which the reader puts back into the step's table), and a SHA-256 digest of all
+/// that precedes it. Reading checks the digest first (a damaged or truncated file is refused), then every
 /// index and range of the arrays (a file that passes is safe to use: no operation of the
 /// pyramid reads out of bounds), and recomputes what is derived (the removal steps). The
 /// digest detects damage, not forgery; a caller that loads a pyramid for an original checks it

@@ -155,7 +155,8 @@ public:
   /// like set_extractor()).
   void set_noise_adaptive_weights(bool on) { noise_adaptive_weights_ = on; }
   /// The informed detector's limit on outlying values, in medians of the standardised values
-  /// (`Informed_detection_options::outlier_clip`). Default 3.
+  /// (`Informed_detection_options::outlier_clip`). Default
+  /// `Informed_detection_options::default_outlier_clip` (1.994).
   double outlier_clip() const { return outlier_clip_; }
   /// Limits them at `c` instead; 0 (or any value that is not positive) keeps them as they are
   /// (not synchronised, like set_extractor()).

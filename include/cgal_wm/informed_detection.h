@@ -133,13 +133,17 @@ struct Informed_detection_options {
   /// noise dominates and the decorrelating estimate when the mark does. When false, every
   /// reading uses the decorrelating estimate. Default true.
   bool adapt_to_noise = true;
+  /// The default of `outlier_clip`: Huber's constant 1.345 (95 % efficiency for Gaussian
+  /// values), in medians of the ratios instead of standard deviations (the median of |x| for
+  /// a standard Gaussian x is 0.6745): 1.994.
+  static constexpr double default_outlier_clip = 1.345 / 0.6744897501960817;
   /// Limit every value y_k, divided by the standard deviation of its noise, to this many times
   /// the median of those ratios (Huber's psi; docs/algorithm.md §10, "Outliers"), so that a
   /// few bits whose fit the attack disturbs locally, as the chordal error of a strong
   /// decimation does, cannot decide T alone. The limit does not depend on a key's signs, so the
-  /// p-value stays exact. Default 3 (about twice the noise for Gaussian values); 0 keeps the
-  /// values as they are.
-  double outlier_clip = 3.;
+  /// p-value stays exact. Default `default_outlier_clip` (1.345 times the noise for Gaussian
+  /// values); 0 keeps the values as they are.
+  double outlier_clip = default_outlier_clip;
   /// Limit the length of every vertex's residual `G^-1(S) - H(O)` to this many times the
   /// median length over the present vertices before the mark is read from it (resampled and
   /// vertex readings; docs/algorithm.md §10, "Outliers"): the chordal error a strong

@@ -9,14 +9,14 @@
 /// The file is binary and versioned: a 16-byte signature, the format version, a byte-order
 /// mark, the build settings, every recorded array (the vertices a step names as 32-bit
 /// indices, which the reader puts back into the step's table), and a SHA-256 digest of all
-/// that precedes it. Reading checks the digest first (a damaged or truncated file is refused), then every
-/// index and range of the arrays (a file that passes is safe to use: no operation of the
-/// pyramid reads out of bounds), and recomputes what is derived (the removal steps). The
-/// digest detects damage, not forgery; a caller that loads a pyramid for an original checks it
-/// against that original (the `Watermark_detector` constructor that takes a pyramid does). A
-/// pyramid round-trips bit for bit: every position is stored as the double it is, every weight
-/// as the float the pyramid holds (format version 2; version 1, with double weights, is
-/// refused with a request to rebuild).
+/// that precedes it. Reading checks the digest first (a damaged or truncated file is
+/// refused), then every index and range of the arrays (a file that passes is safe to use: no
+/// operation of the pyramid reads out of bounds), and recomputes what is derived (the removal
+/// steps). The digest detects damage, not forgery; a caller that loads a pyramid for an
+/// original checks it against that original (the `Watermark_detector` constructor that takes a
+/// pyramid does). A pyramid round-trips bit for bit: every position is stored as the double it
+/// is, every weight as the float the pyramid holds (format version 2; version 1, with double
+/// weights, is refused with a request to rebuild).
 
 #include <cgal_wm/exceptions.h>
 #include <cgal_wm/internal/sha256.h>
@@ -24,6 +24,7 @@
 #include <cgal_wm/pyramid.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/assertions.h>
 
 #include <cmath>
 #include <cstdint>
@@ -60,31 +61,36 @@ public:
   template <typename Stored, typename T>
   void put_array(const std::vector<T>& v)
   {
-    static_assert(std::is_trivially_copyable_v<Stored>);
-    put(std::uint64_t(v.size()));
-    std::size_t at = bytes_.size();
-    bytes_.resize(at + v.size() * sizeof(Stored));
-    for (const auto& x : v) {
-      const Stored y(x);
-      std::memcpy(&bytes_[at], &y, sizeof(Stored));
-      at += sizeof(Stored);
-    }
+    put_sequence<Stored>(v.size(), [&](const auto& emit) {
+      for (const auto& x : v) emit(x);
+    });
   }
   // The vertices of one part of the rows, decoded step by step, as a length and 32-bit values.
   void put_vertices(const Pyramid_rows& r, Pyramid_rows::Part part, std::size_t count)
   {
-    put(std::uint64_t(count));
-    std::size_t at = bytes_.size();
-    bytes_.resize(at + count * sizeof(std::uint32_t));
-    r.for_each_vertex(part, [&](Index v) {
-      const std::uint32_t y(v);
-      std::memcpy(&bytes_[at], &y, sizeof y);
-      at += sizeof y;
-    });
+    put_sequence<std::uint32_t>(count, [&](const auto& emit) { r.for_each_vertex(part, emit); });
   }
   std::string& bytes() { return bytes_; }
 
 private:
+  // A length (as 64 bits) and the `count` values that `each(emit)` passes to `emit`, each
+  // converted to `Stored`.
+  template <typename Stored, typename Each>
+  void put_sequence(std::size_t count, const Each& each)
+  {
+    static_assert(std::is_trivially_copyable_v<Stored>);
+    put(std::uint64_t(count));
+    std::size_t at = bytes_.size();
+    bytes_.resize(at + count * sizeof(Stored));
+    each([&](const auto& x) {
+      CGAL_assertion(at + sizeof(Stored) <= bytes_.size());
+      const Stored y(x);
+      std::memcpy(&bytes_[at], &y, sizeof(Stored));
+      at += sizeof(Stored);
+    });
+    CGAL_assertion(at == bytes_.size());
+  }
+
   std::string bytes_;
 };
 

@@ -76,7 +76,7 @@ struct Pyramid_rows {
   using Frame = std::array<P3, 3>; // tangent, bitangent, normal
   // Offsets into the row, entry, frame and step-vertex arrays. 32 bits hold 4.29e9 entries,
   // about 76 a removed vertex, so a pyramid of up to about 50 million vertices; check_offset()
-  // refuses a larger one. (At that size the rows alone would take some 25 GB.)
+  // refuses a larger one. (A pyramid of that size would hold some 28 GB.)
   using Offset = std::uint32_t;
   // A vertex as its place in the vertex table of its step.
   using Local = std::uint8_t;
@@ -381,7 +381,7 @@ struct Pyramid_rows {
   // vertex first), the frame pairs, end_step(). `N` is the number of vertices.
   void reserve(std::size_t S, std::size_t N)
   {
-    // About 6.4 rows of 12 weights, 12 frame vertices and a table of 29 vertices per step on
+    // About 6.4 rows of 12 weights, 14 frame vertices and a table of 29 vertices per step on
     // a typical mesh; reserving avoids regrowth.
     steps.reserve(S);
     step_row_begin.reserve(S + 1);
@@ -391,7 +391,7 @@ struct Pyramid_rows {
     row_begin.reserve(8 * S + 1);
     entry_local.reserve(90 * S);
     entry_weight.reserve(90 * S);
-    frame_local.reserve(14 * S);
+    frame_local.reserve(16 * S);
     step_vertex.reserve(34 * S);
     where_.assign(N, std::numeric_limits<Offset>::max());
   }
@@ -438,11 +438,18 @@ struct Pyramid_rows {
   void set_vertices(const std::vector<Index>& rows, const std::vector<Index>& entries, const std::vector<Index>& frames,
                     std::size_t N)
   {
+    const std::size_t S = step_row_begin.empty() ? 0 : step_row_begin.size() - 1;
     step_vertex_begin.assign(1, 0);
+    step_vertex_begin.reserve(S + 1);
     step_vertex.clear();
+    // a table holds about a third of the vertices its step names (29 of 95 on a typical mesh)
+    step_vertex.reserve(std::min(rows.size() + entries.size() + frames.size(), 34 * S));
     row_local.clear();
+    row_local.reserve(rows.size());
     entry_local.clear();
+    entry_local.reserve(entries.size());
     frame_local.clear();
+    frame_local.reserve(frames.size());
     where_.assign(N, std::numeric_limits<Offset>::max());
     for (std::size_t st = 0; st + 1 < step_row_begin.size(); ++st) {
       const std::size_t r0 = step_row_begin[st], r1 = step_row_begin[st + 1];

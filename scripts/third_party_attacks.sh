@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Robustness against an attacker's own tools: marks each MESH with each key through the
 # cgal_wm command, attacks the marked copy with MeshLab's filters (meshlabserver under Xvfb)
-# and OpenMesh's command-line tools, and detects through the command, as a user would. Not
+# and OpenMesh's command-line tools, or with a plain script that knows nothing of the library
+# (py_*: noise, quantization, saved as a float PLY), and detects through the command, as a
+# user would. Not
 # part of the tests: it needs Debian's `meshlab`, `xvfb`, `xauth` and `libopenmesh-apps`
 # packages (installed when missing, as root or with sudo).
 #
@@ -91,8 +93,45 @@ PY
   printf '%s' "$f"
 }
 
-# run_attack NAME DIAG MARKED COPY LOG: attack NAME (om_* are OpenMesh's tools, the others
-# MeshLab filters) of the marked OFF file into COPY.
+# plain_attack NAME MARKED COPY: the py_* attacks, on the marked OFF file, written to COPY as
+# an ASCII PLY of float coordinates; the random numbers are seeded by COPY's file name.
+#   py_noise_side_X      uniform noise in [-a, a] per coordinate, a = X % of the largest side
+#   py_noise_centroid_X  the same with a = X % of the mean distance to the centroid
+#   py_quantize_B        every coordinate rounded onto 2^B levels of the largest side
+plain_attack() {
+  python3 - "$@" <<'PY'
+import math, os, random, sys
+name, src, dst = sys.argv[1][3:], sys.argv[2], sys.argv[3]
+words = " ".join(l.split("#")[0] for l in open(src)).split()
+nv, nf = int(words[1]), int(words[2])
+P = [list(map(float, words[4 + 3 * i:7 + 3 * i])) for i in range(nv)]
+k, F = 4 + 3 * nv, []
+for _ in range(nf):
+    n = int(words[k]); F.append(words[k + 1:k + 1 + n]); k += 1 + n
+lo = [min(p[c] for p in P) for c in range(3)]
+side = max(max(p[c] for p in P) - lo[c] for c in range(3))
+rng = random.Random(os.path.basename(dst))
+def noise(a): return [[x + rng.uniform(-a, a) for x in p] for p in P]
+if name.startswith("noise_side_"):
+    P = noise(float(name[11:]) / 100 * side)
+elif name.startswith("noise_centroid_"):
+    g = [sum(p[c] for p in P) / nv for c in range(3)]
+    P = noise(float(name[15:]) / 100 * sum(math.dist(p, g) for p in P) / nv)
+elif name.startswith("quantize_"):
+    s = side / (2 ** int(name[9:]) - 1)
+    P = [[lo[c] + round((p[c] - lo[c]) / s) * s for c in range(3)] for p in P]
+else:
+    sys.exit("unknown plain attack " + sys.argv[1])
+with open(dst, "w") as f:
+    f.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\n"
+            "property float z\nelement face %d\nproperty list uchar int vertex_indices\nend_header\n" % (nv, nf))
+    f.writelines("%.7g %.7g %.7g\n" % tuple(p) for p in P)
+    f.writelines("%d %s\n" % (len(t), " ".join(t)) for t in F)
+PY
+}
+
+# run_attack NAME DIAG MARKED COPY LOG: attack NAME (om_* are OpenMesh's tools, py_* plain
+# scripts, the others MeshLab filters) of the marked OFF file into COPY.
 run_attack() {
   local name="$1" diag="$2" marked="$3" copy="$4" log="$5" t="timeout 300"
   case "$name" in
@@ -102,12 +141,14 @@ run_attack() {
     om_sqrt3) $t OpenMesh-commandlineSubdivider -s 1 "$marked" "$copy" ;;
     om_butterfly) $t OpenMesh-commandlineSubdivider -B 1 "$marked" "$copy" ;;
     om_quadric_1_8) $t OpenMesh-commandlineDecimater -M Q -n 0.125 -i "$marked" -o "$copy" ;; # halfedge collapses
+    py_*) plain_attack "$name" "$marked" "$copy" ;; # a few seconds, no tool to hang
     *) $t xvfb-run -a meshlabserver -i "$marked" -o "$copy" -s "$(meshlab_script "$name" "$diag" "$marked")" ;;
   esac > "$log" 2>&1
 }
 
 attacks=(taubin10 taubin30 laplacian_cot3 quadric_1_2 quadric_1_8 quadric_1_8_noplace clustering_1pct remesh loop
-  midpoint butterfly poisson_disk montecarlo om_smooth_c0_10 om_smooth_c1_10 om_loop om_sqrt3 om_butterfly om_quadric_1_8)
+  midpoint butterfly poisson_disk montecarlo om_smooth_c0_10 om_smooth_c1_10 om_loop om_sqrt3 om_butterfly om_quadric_1_8
+  py_noise_side_0.45 py_noise_centroid_0.5 py_quantize_8 py_quantize_7)
 if [[ -n $only ]]; then
   IFS=, read -r -a attacks <<< "$only"
 fi
@@ -155,7 +196,7 @@ rows = [json.loads(l) for l in open(sys.argv[1])]
 by = collections.defaultdict(list)
 for r in rows: by[r["attack"]].append(r)
 with_message = any("message_read" in r for r in rows)
-print("\n| attack (om_: OpenMesh, else MeshLab) | detected (p ≤ 1e-6) | mean correlation | worst p |"
+print("\n| attack (om_: OpenMesh, py_: plain script, else MeshLab) | detected (p ≤ 1e-6) | mean correlation | worst p |"
       + (" message read |\n|---|---|---|---|---|" if with_message else "\n|---|---|---|---|"))
 for a, rs in by.items():
     ok = [r for r in rs if r["status"] == "ok"]

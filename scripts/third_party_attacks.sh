@@ -16,6 +16,7 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 source scripts/common.sh
+export PYTHONPATH="$PWD/scripts${PYTHONPATH:+:$PYTHONPATH}" # off_mesh.py
 
 keys=2 embed_opts="" message="" out=third_party_output only="" meshes=()
 while [[ $# -gt 0 ]]; do
@@ -53,18 +54,16 @@ meshlab_script() {
   local cell; cell=$(python3 -c "print($diag*0.01)")
   python3 - "$name" "$diag" "$cell" "$off" > "$f" <<'PY'
 import math, sys
+from off_mesh import read_off
 name, diag, cell = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
-def mean_edge(path):
-    words = " ".join(l.split("#")[0] for l in open(path)).split()
-    nv, nf = int(words[1]), int(words[2])
-    pts = [tuple(map(float, words[4 + 3 * i:7 + 3 * i])) for i in range(nv)]
-    k, edges = 4 + 3 * nv, set()
-    for _ in range(nf):
-        n = int(words[k]); f = list(map(int, words[k + 1:k + 1 + n])); k += 1 + n
+pts, faces = read_off(sys.argv[4])
+nv = len(pts)
+def mean_edge():
+    edges = set()
+    for f in faces:
         edges.update((min(a, b), max(a, b)) for a, b in zip(f, f[1:] + f[:1]))
     return sum(math.dist(pts[a], pts[b]) for a, b in edges) / len(edges)
-edge = mean_edge(sys.argv[4]) if name == "remesh" else 0.
-nv = int(" ".join(l.split("#")[0] for l in open(sys.argv[4])).split()[1])
+edge = mean_edge() if name == "remesh" else 0.
 def p(t, n, v, extra=""):
     return f'  <Param type="{t}" value="{v}" name="{n}"{extra}/>'
 absp = lambda n, v: p("RichAbsPerc", n, v, f' min="0" max="{diag}"')
@@ -101,13 +100,10 @@ PY
 plain_attack() {
   python3 - "$@" <<'PY'
 import math, os, random, sys
+from off_mesh import read_off
 name, src, dst = sys.argv[1][3:], sys.argv[2], sys.argv[3]
-words = " ".join(l.split("#")[0] for l in open(src)).split()
-nv, nf = int(words[1]), int(words[2])
-P = [list(map(float, words[4 + 3 * i:7 + 3 * i])) for i in range(nv)]
-k, F = 4 + 3 * nv, []
-for _ in range(nf):
-    n = int(words[k]); F.append(words[k + 1:k + 1 + n]); k += 1 + n
+P, F = read_off(src)
+nv, nf = len(P), len(F)
 lo = [min(p[c] for p in P) for c in range(3)]
 side = max(max(p[c] for p in P) - lo[c] for c in range(3))
 rng = random.Random(os.path.basename(dst))
@@ -126,7 +122,7 @@ with open(dst, "w") as f:
     f.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\n"
             "property float z\nelement face %d\nproperty list uchar int vertex_indices\nend_header\n" % (nv, nf))
     f.writelines("%.7g %.7g %.7g\n" % tuple(p) for p in P)
-    f.writelines("%d %s\n" % (len(t), " ".join(t)) for t in F)
+    f.writelines("%d %s\n" % (len(t), " ".join(map(str, t))) for t in F)
 PY
 }
 

@@ -510,6 +510,33 @@ TEST_CASE("the filter family: transposes, the attack's Laplacian, recovery of th
     CHECK(fit.similarity.scale == alone.similarity.scale);
   }
   CHECK(cgal_wm::observe_informed(ref, marked.positions).filter.description() == "identity");
+  {
+    // a family's search ends `search_patience` steps after its cost starts to rise, with the
+    // fit of the search over every step
+    using F = cgal_wm::Linear_filter;
+    const unsigned patience = cgal_wm::Informed_detection_options::default_search_patience;
+    REQUIRE(cgal_wm::Informed_detection_options().search_patience == patience);
+    REQUIRE(patience > 0);
+    const std::vector<char> present(ref.vertex_count(), 1);
+    const std::vector<double>& O = ref.original();
+    const auto smoothed = positions_of(smooth);
+    for (const auto* copy : {&marked.positions, &smoothed}) {
+      std::vector<double> S;
+      for (const auto& q : *copy) S.insert(S.end(), {q.x(), q.y(), q.z()});
+      const Eigen::Vector3d centre = cgal_wm::internal::present_mean(S, present);
+      const Eigen::Vector3d shift = cgal_wm::internal::present_mean_difference(O, S, present);
+      const F family{F::laplacian, 0.5, 0., 1};
+      const auto every = cgal_wm::internal::search_family(ref.adjacency(), O, S, present, &family, 1, 60, true, centre, shift);
+      const auto ended =
+          cgal_wm::internal::search_family(ref.adjacency(), O, S, present, &family, 1, 60, true, centre, shift, patience);
+      INFO((copy == &marked.positions ? "the marked copy" : "laplacian 0.5 x 15"));
+      CHECK(every[0].steps_searched == 60);
+      CHECK(ended[0].filter.steps == every[0].filter.steps);
+      CHECK(ended[0].cost == every[0].cost);
+      CHECK(ended[0].steps_searched == every[0].filter.steps + patience);
+      CHECK(every[0].filter.steps == (copy == &marked.positions ? 1u : 15u));
+    }
+  }
   // bad input
   CHECK_THROWS_AS(cgal_wm::observe_informed(ref, std::vector<Point>(10)), cgal_wm::Mismatch_error);
   const Mesh other = test::load("elephant");
@@ -1008,8 +1035,12 @@ TEST_CASE("the filtered Gram matrix is that of the whole filtered responses, bit
       for (std::size_t v = 0; v < N; ++v)
         if (!(*present)[v]) std::fill(x.begin() + std::ptrdiff_t(v * M), x.begin() + std::ptrdiff_t((v + 1) * M), 0.);
       const Eigen::Map<const Eigen::MatrixXd> X(x.data(), Eigen::Index(M), Eigen::Index(N));
-      const Eigen::MatrixXd expected = X * X.transpose();
+      const Eigen::MatrixXd expected = cgal_wm::internal::outer_gram(X);
       CHECK(cgal_wm::internal::filtered_gram(ref, f, *present) == expected);
+      // the symmetric rank update is X X^T, symmetric in every bit
+      const Eigen::MatrixXd product = X * X.transpose();
+      CHECK(expected == expected.transpose());
+      CHECK((expected - product).norm() <= 1e-13 * product.norm());
     }
   }
 }

@@ -117,6 +117,14 @@ struct Informed_detection_options {
   double relaxation_lambda = 0.5; ///< default 0.5 (relax_mesh()'s `relaxation_factor`)
   /// Steps tried per family: 1 to `max_steps`. Default 60; 0 keeps the identity only.
   unsigned max_steps = 60;
+  /// The default of `search_patience`.
+  static constexpr unsigned default_search_patience = 4;
+  /// A family's search ends before `max_steps` once the cost of its fit has risen this many
+  /// steps in a row (for a family of several detail factors, once that holds for each): a
+  /// smoothing step only takes the filtered original further from a suspect it has passed.
+  /// The rule reads the suspect and the original only, so the p-value stays exact. Default
+  /// `default_search_patience`, 4; 0 searches every step.
+  unsigned search_patience = default_search_patience;
   /// Fit each filter together with a similarity G (G(H(O)) closest to S), and read the mark
   /// from G^-1(S) - H(O): registration fits a smoothed copy to the original by a similarity
   /// that makes up for the shrinkage, which no filter of the family undoes. Default true.
@@ -362,6 +370,15 @@ inline std::vector<Linear_filter> filter_family(const Informed_detection_options
 
 namespace internal {
 
+// X X^T, from the products of its lower half (a symmetric rank update: half the work).
+inline Eigen::MatrixXd outer_gram(const Eigen::Ref<const Eigen::MatrixXd>& X)
+{
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(X.rows(), X.rows());
+  G.selfadjointView<Eigen::Lower>().rankUpdate(X);
+  G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
+  return G;
+}
+
 // (H B)^T diag(present) (H B) for the responses B_i of the marked vertices (M x M). With the
 // identity and every vertex present it reads the reference's own matrix; otherwise it takes a
 // copy, and filters it a block of channels at a time, so that the filter's scratch is a
@@ -375,7 +392,7 @@ Eigen::MatrixXd filtered_gram(const Informed_reference<Kernel>& ref, const Linea
   const bool identity = H.is_identity();
   if (identity && std::find(present.begin(), present.end(), char(0)) == present.end()) {
     const Eigen::Map<const Eigen::MatrixXd> X(ref.responses().data(), Eigen::Index(M), Eigen::Index(N));
-    return X * X.transpose();
+    return outer_gram(X);
   }
   std::vector<double> x = ref.responses();
   if (!identity) {
@@ -395,7 +412,7 @@ Eigen::MatrixXd filtered_gram(const Informed_reference<Kernel>& ref, const Linea
   for (std::size_t v = 0; v < N; ++v)
     if (!present[v]) std::fill(x.begin() + std::ptrdiff_t(v * M), x.begin() + std::ptrdiff_t((v + 1) * M), 0.);
   const Eigen::Map<const Eigen::MatrixXd> X(x.data(), Eigen::Index(M), Eigen::Index(N));
-  return X * X.transpose();
+  return outer_gram(X);
 }
 
 // The noise-adaptive values y (docs/algorithm.md §10, "Weights"). `e` holds estimates of
@@ -662,9 +679,10 @@ Suspect_channels suspect_channels(const Informed_reference<Kernel>& ref, const s
 /// left out of the filter fit and of every y_k, and the bits of a missing marked vertex are
 /// erased (y_k = 0), as in the sign test.
 ///
-/// Cost: the filter search, (families x `max_steps`) Laplacian steps on 3 channels
+/// Cost: the filter search, at most (families x `max_steps`) Laplacian steps on 3 channels
 /// (10 x 60 steps by default, 8 x 60 on a mesh without border; a bi-Laplacian step is two
-/// sweeps over the 1-rings) and as many
+/// sweeps over the 1-rings; a family's search ends `search_patience` steps after its cost
+/// starts to rise, which on a copy that was not smoothed is after 5 steps) and as many
 /// O(N) similarity fits; the chosen filter applied to the M marked
 /// vertices' responses (M channels) and its transpose to the residual (3); an M x M Gram
 /// matrix (M^2 N) and its factorisation; nothing is synthesised.
@@ -678,7 +696,7 @@ Informed_observation observe_informed(const Informed_reference<Kernel>& ref,
   const auto in = internal::suspect_channels(ref, suspect, missing);
   const internal::Filter_fit fit = internal::choose_filter(ref.adjacency(), ref.original(), in.S, in.present,
                                                            internal::filter_family(o, ref.adjacency().has_border), o.max_steps,
-                                                           o.similarity, o.threads);
+                                                           o.similarity, o.threads, o.search_patience);
   return internal::observe_fitted(ref, in.S, in.present, fit, o);
 }
 
@@ -809,7 +827,7 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
   auto flush = [&] {
     if (rows == 0) return;
     const auto a = A.leftCols(Eigen::Index(rows));
-    AtA.noalias() += a * a.transpose();
+    AtA.selfadjointView<Eigen::Lower>().rankUpdate(a); // the lower half: half the products
     Atd.noalias() += a * d.head(Eigen::Index(rows));
     rows = 0;
   };
@@ -828,6 +846,7 @@ Informed_observation observe_on_surface(const Informed_reference<Kernel>& ref,
     if (++rows == block) flush();
   }
   flush();
+  AtA.triangularView<Eigen::StrictlyUpper>() = AtA.transpose();
   Eigen::MatrixXd gram = AtA;
   gram.diagonal().array() += 1e-3 * gram.diagonal().mean() + std::numeric_limits<double>::min();
   const Eigen::LDLT<Eigen::MatrixXd> solver(gram);
@@ -966,7 +985,8 @@ Informed_readings observe_readings(const Informed_reference<Kernel>& ref,
 {
   const Suspect_channels in = suspect_channels(ref, suspect, missing);
   const std::vector<Linear_filter> families = filter_family(o, ref.adjacency().has_border);
-  Filter_search search(ref.adjacency(), ref.original(), in.S, in.present, families, o.max_steps, o.similarity);
+  Filter_search search(ref.adjacency(), ref.original(), in.S, in.present, families, o.max_steps, o.similarity,
+                       o.search_patience);
   const std::size_t F = search.size(), tasks = F + 2;
   Informed_detection_options one = o, wide = o;
   one.threads = 1;

@@ -584,6 +584,7 @@ struct Filter_fit {
   Linear_filter filter;
   Similarity similarity;
   double cost = 0.;
+  unsigned steps_searched = 0; // steps the search of the filter's family took (search_family())
 };
 
 // The moments of the pairs (x_i, s_i) over the present vertices that fix the least-squares
@@ -741,18 +742,26 @@ inline bool same_steps(const Linear_filter& a, const Linear_filter& b)
   return a.family == b.family && a.lambda == b.lambda && a.mu == b.mu && a.border == b.border;
 }
 
+// Whether a member's search may end, `rises` the steps in a row whose cost exceeded the
+// step's before (the last one included): `patience` of them (0: never).
+inline bool search_ended(unsigned rises, unsigned patience) { return patience > 0 && rises >= patience; }
+
 // For each of `members` (members of one family that differ in their detail factor only, see
 // same_steps()), the first of 1 to `max_steps` steps whose fit (about `centre`, the shift
 // starting at `shift0`) costs least; infinite cost if none is finite. The steps are taken
-// once for all of them, each member's rows mixed with O's as the step writes them.
+// once for all of them, each member's rows mixed with O's as the step writes them. With
+// `patience` > 0 the steps end early once every member's search has ended (search_ended()).
+// Every fit's `steps_searched` is the number of steps taken.
 inline std::vector<Filter_fit> search_family(const Vertex_adjacency& adj, const std::vector<double>& O,
                                              const std::vector<double>& S, const std::vector<char>& present,
                                              const Linear_filter* members, std::size_t count, unsigned max_steps,
                                              bool similarity, const Eigen::Vector3d& centre,
-                                             const Eigen::Vector3d& shift0)
+                                             const Eigen::Vector3d& shift0, unsigned patience = 0)
 {
   std::vector<Filter_fit> best(count);
   for (auto& b : best) b.cost = std::numeric_limits<double>::infinity();
+  std::vector<double> previous(count, std::numeric_limits<double>::infinity());
+  std::vector<unsigned> rises(count, 0);
   Linear_filter step = members[0];
   step.detail = 0.;
   std::vector<double> X = O;
@@ -782,12 +791,20 @@ inline std::vector<Filter_fit> search_family(const Vertex_adjacency& adj, const 
         }
       }); // one more step
     }
+    bool ended = patience > 0;
     for (std::size_t m = 0; m < count; ++m) {
       auto [g, c] = fit_frame(sums[m].moments(), similarity, centre, shift[m], &shift[m]);
       if (c < best[m].cost) {
         best[m] = {members[m], g, c};
         best[m].filter.steps = k;
       }
+      rises[m] = c > previous[m] ? rises[m] + 1 : 0;
+      previous[m] = c;
+      ended = ended && search_ended(rises[m], patience);
+    }
+    if (ended || k == max_steps) {
+      for (auto& b : best) b.steps_searched = k;
+      break;
     }
   }
   return best;
@@ -800,17 +817,18 @@ inline std::vector<Filter_fit> search_family(const Vertex_adjacency& adj, const 
 // task i and writes only its own results, so the tasks may run in any order and on any
 // threads; result(), once every task has run, takes the families in order, a family
 // replacing the best so far only when strictly cheaper: the first minimum of the serial
-// search over every step of every family. Cost of a task: max_steps filter steps on 3
-// channels and as many similarity fits per family, whose moments each step gathers as it
-// writes the rows (the same sums, in the same order, as a pass of its own). The search keeps
-// references to its arguments.
+// search over every step of every family (with `patience` > 0, of every step up to where
+// each family's search ended, search_ended()). Cost of a task: at most max_steps filter
+// steps on 3 channels and as many similarity fits per family, whose moments each step
+// gathers as it writes the rows (the same sums, in the same order, as a pass of its own).
+// The search keeps references to its arguments.
 class Filter_search {
 public:
   Filter_search(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
                 const std::vector<char>& present, const std::vector<Linear_filter>& families, unsigned max_steps,
-                bool similarity)
+                bool similarity, unsigned patience = 0)
       : adj_(adj), O_(O), S_(S), present_(present), families_(families), max_steps_(max_steps),
-        similarity_(similarity), per_family_(families.size())
+        patience_(patience), similarity_(similarity), per_family_(families.size())
   {
     // one centre for every fit, and as shift the mean difference of the step before: a
     // smoothing step barely moves the mean
@@ -829,7 +847,8 @@ public:
   void run(std::size_t i)
   {
     const std::size_t b = first_[i], e = first_[i + 1];
-    auto fits = search_family(adj_, O_, S_, present_, &families_[b], e - b, max_steps_, similarity_, centre_, shift0_);
+    auto fits = search_family(adj_, O_, S_, present_, &families_[b], e - b, max_steps_, similarity_, centre_, shift0_,
+                              patience_);
     std::move(fits.begin(), fits.end(), per_family_.begin() + std::ptrdiff_t(b));
   }
 
@@ -848,7 +867,7 @@ private:
   const std::vector<double>& S_;
   const std::vector<char>& present_;
   const std::vector<Linear_filter>& families_;
-  unsigned max_steps_;
+  unsigned max_steps_, patience_;
   bool similarity_;
   Eigen::Vector3d centre_, shift0_;
   Filter_fit identity_;
@@ -859,9 +878,9 @@ private:
 // The fit of Filter_search, its families searched on `threads` threads.
 inline Filter_fit choose_filter(const Vertex_adjacency& adj, const std::vector<double>& O, const std::vector<double>& S,
                                 const std::vector<char>& present, const std::vector<Linear_filter>& families,
-                                unsigned max_steps, bool similarity, unsigned threads = 1)
+                                unsigned max_steps, bool similarity, unsigned threads = 1, unsigned patience = 0)
 {
-  Filter_search search(adj, O, S, present, families, max_steps, similarity);
+  Filter_search search(adj, O, S, present, families, max_steps, similarity, patience);
   parallel_for(search.size(), threads, [&](std::size_t i) { search.run(i); });
   return search.result();
 }

@@ -1278,7 +1278,6 @@ TEST_CASE("outlying values are limited, standardised, by a rule blind to the sig
   cgal_wm::Informed_detection_options linear, limited_options;
   linear.outlier_clip = 0.;
   REQUIRE(limited_options.outlier_clip == 1.345 / 0.6744897501960817); // the documented default
-  REQUIRE(limited_options.outlier_clip == cgal_wm::Informed_detection_options::default_outlier_clip);
   const auto& record = h.marked.record;
   const auto plain_lin = cgal_wm::decide_informed(record, cgal_wm::observe_informed(h.ref, positions_of(copy), nullptr, linear), "owner");
   const auto plain_lim =

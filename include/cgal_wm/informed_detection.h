@@ -120,9 +120,10 @@ struct Informed_detection_options {
   /// The default of `search_patience`.
   static constexpr unsigned default_search_patience = 4;
   /// A family's search ends before `max_steps` once the cost of its fit has risen this many
-  /// steps in a row (for a family of several detail factors, once that holds for each): a
-  /// smoothing step only takes the filtered original further from a suspect it has passed.
-  /// The rule reads the suspect and the original only, so the p-value stays exact. Default
+  /// steps in a row (for a family of several detail factors, once that holds for each), since
+  /// further smoothing steps usually take the filtered original further from a suspect they
+  /// have passed. It is a heuristic (docs/algorithm.md §10): it may change the filter chosen,
+  /// never the p-value's exactness, since it reads the suspect and the original only. Default
   /// `default_search_patience`, 4; 0 searches every step.
   unsigned search_patience = default_search_patience;
   /// Fit each filter together with a similarity G (G(H(O)) closest to S), and read the mark
@@ -682,7 +683,7 @@ Suspect_channels suspect_channels(const Informed_reference<Kernel>& ref, const s
 /// Cost: the filter search, at most (families x `max_steps`) Laplacian steps on 3 channels
 /// (10 x 60 steps by default, 8 x 60 on a mesh without border; a bi-Laplacian step is two
 /// sweeps over the 1-rings; a family's search ends `search_patience` steps after its cost
-/// starts to rise, which on a copy that was not smoothed is after 5 steps) and as many
+/// starts to rise, on a copy that was not smoothed typically after 5 steps) and as many
 /// O(N) similarity fits; the chosen filter applied to the M marked
 /// vertices' responses (M channels) and its transpose to the residual (3); an M x M Gram
 /// matrix (M^2 N) and its factorisation; nothing is synthesised.

@@ -12,7 +12,10 @@
 // stage, measured in the same run. The embedder's pyramid is also saved once to a file in the
 // system's temporary directory (removed at the end), and each run reads it back as
 // `cgal_wm detect --pyramid` does (read, digest, checks, then the detector from it), so that
-// the cost of a detection with a saved pyramid stands beside the build. With --jobs N > 1,
+// the cost of a detection with a saved pyramid stands beside the build. Each run's detector
+// then tests a second copy (the same simplification, shuffled and moved otherwise): the cost
+// of a later suspect of a batch, which finds what depends on the original alone already built
+// (`median_seconds_later_suspect`, `later_suspect_over_build`). With --jobs N > 1,
 // every run also detects with N threads of registration, resampling and extraction, right
 // after the serial detection (with the detector read from the file, whose caches are as cold
 // as the built one's), and the JSON adds those medians (`median_seconds_threaded`), the
@@ -82,6 +85,9 @@ int main(int argc, char** argv)
     suspect = cgal_wm::reorder_vertices(suspect, 1);
     cgal_wm::simplify(suspect, keep);
     suspect.collect_garbage();
+    // the next suspect of a batch: the same simplification, shuffled and moved otherwise
+    Mesh later_suspect = cgal_wm::reorder_vertices(suspect, 3);
+    cgal_wm::apply_similarity(later_suspect, cgal_wm::random_similarity(4, 10. * marked.record.diagonal));
     cgal_wm::apply_similarity(suspect, cgal_wm::random_similarity(2, 10. * marked.record.diagonal));
 
     const std::string pyramid_path =
@@ -97,6 +103,8 @@ int main(int argc, char** argv)
 
     std::vector<double> build, load, registration, resampling, extraction, total, correlation;
     std::vector<double> registration_threaded, resampling_threaded, extraction_threaded, total_threaded;
+    std::vector<double> later_registration, later_resampling, later_extraction, later_total;
+    double later_p = 1.;
     cgal_wm::Copy_detection_options threaded;
     threaded.registration_parameters.threads = unsigned(jobs);
     threaded.resampling_parameters.threads = unsigned(jobs);
@@ -118,6 +126,13 @@ int main(int argc, char** argv)
       resampling.push_back(last.resampling_seconds);
       extraction.push_back(last.extraction_seconds);
       correlation.push_back(last.correlation);
+      t0 = std::chrono::steady_clock::now();
+      const auto later = detector.detect_copy(original, later_suspect, key);
+      later_total.push_back(bench::seconds_since(t0));
+      later_registration.push_back(later.registration_seconds);
+      later_resampling.push_back(later.resampling_seconds);
+      later_extraction.push_back(later.extraction_seconds);
+      later_p = later.p_value;
       if (jobs > 1) {
         t0 = std::chrono::steady_clock::now();
         // the detector read from the file: its level caches are as cold as the serial run's
@@ -152,6 +167,12 @@ int main(int argc, char** argv)
                              {"extraction", bench::median(extraction)},
                              {"detect_copy_total", bench::median(total)}};
     out["detection_over_build"] = bench::median(total) / bench::median(build);
+    out["median_seconds_later_suspect"] = {{"registration", bench::median(later_registration)},
+                                           {"resampling", bench::median(later_resampling)},
+                                           {"extraction", bench::median(later_extraction)},
+                                           {"detect_copy_total", bench::median(later_total)}};
+    out["later_suspect_over_build"] = bench::median(later_total) / bench::median(build);
+    out["later_suspect_p_value"] = later_p;
     out["jobs"] = jobs;
     if (jobs > 1) {
       out["median_seconds_threaded"] = {{"registration", bench::median(registration_threaded)},

@@ -14,7 +14,7 @@
 // `cgal_wm detect --pyramid` does (read, digest, checks, then the detector from it), so that
 // the cost of a detection with a saved pyramid stands beside the build. Each run's detector
 // then tests a second copy (the same simplification, shuffled and moved otherwise): the cost
-// of a later suspect of a batch, which finds what depends on the original alone already built
+// of a later suspect of a batch, which finds the pyramid and the informed reference built
 // (`median_seconds_later_suspect`, `later_suspect_over_build`). With --jobs N > 1,
 // every run also detects with N threads of registration, resampling and extraction, right
 // after the serial detection (with the detector read from the file, whose caches are as cold
@@ -47,6 +47,30 @@
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Mesh = CGAL::Surface_mesh<K::Point_3>;
+
+namespace {
+
+// The seconds of one kind of detection over the runs, stage by stage.
+struct Stage_seconds {
+  std::vector<double> registration, resampling, extraction, total;
+
+  void add(const cgal_wm::Detection_result& r, double seconds)
+  {
+    registration.push_back(r.registration_seconds);
+    resampling.push_back(r.resampling_seconds);
+    extraction.push_back(r.extraction_seconds);
+    total.push_back(seconds);
+  }
+  nlohmann::json medians() const
+  {
+    return {{"registration", bench::median(registration)},
+            {"resampling", bench::median(resampling)},
+            {"extraction", bench::median(extraction)},
+            {"detect_copy_total", bench::median(total)}};
+  }
+};
+
+} // namespace
 
 namespace {
 const char* const usage_line =
@@ -101,9 +125,8 @@ int main(int argc, char** argv)
     cgal_wm::write_pyramid_file(pyramid_path, embedder.pyramid());
     const double write_seconds = bench::seconds_since(t0);
 
-    std::vector<double> build, load, registration, resampling, extraction, total, correlation;
-    std::vector<double> registration_threaded, resampling_threaded, extraction_threaded, total_threaded;
-    std::vector<double> later_registration, later_resampling, later_extraction, later_total;
+    std::vector<double> build, load, correlation;
+    Stage_seconds first, later, threaded_first;
     double later_p = 1.;
     cgal_wm::Copy_detection_options threaded;
     threaded.registration_parameters.threads = unsigned(jobs);
@@ -121,26 +144,17 @@ int main(int argc, char** argv)
       same = same && loaded.pyramid().number_of_rows() == detector.pyramid().number_of_rows();
       t0 = std::chrono::steady_clock::now();
       last = detector.detect_copy(original, suspect, key);
-      total.push_back(bench::seconds_since(t0));
-      registration.push_back(last.registration_seconds);
-      resampling.push_back(last.resampling_seconds);
-      extraction.push_back(last.extraction_seconds);
+      first.add(last, bench::seconds_since(t0));
       correlation.push_back(last.correlation);
       t0 = std::chrono::steady_clock::now();
-      const auto later = detector.detect_copy(original, later_suspect, key);
-      later_total.push_back(bench::seconds_since(t0));
-      later_registration.push_back(later.registration_seconds);
-      later_resampling.push_back(later.resampling_seconds);
-      later_extraction.push_back(later.extraction_seconds);
-      later_p = later.p_value;
+      const auto next = detector.detect_copy(original, later_suspect, key);
+      later.add(next, bench::seconds_since(t0));
+      later_p = next.p_value;
       if (jobs > 1) {
         t0 = std::chrono::steady_clock::now();
         // the detector read from the file: its level caches are as cold as the serial run's
         const auto t = loaded.detect_copy(original, suspect, key, cgal_wm::defaults::max_false_positive_rate, threaded);
-        total_threaded.push_back(bench::seconds_since(t0));
-        registration_threaded.push_back(t.registration_seconds);
-        resampling_threaded.push_back(t.resampling_seconds);
-        extraction_threaded.push_back(t.extraction_seconds);
+        threaded_first.add(t, bench::seconds_since(t0));
         threaded_same = threaded_same && t.correlation == last.correlation && t.p_value == last.p_value &&
                         t.registration_residual == last.registration_residual && t.matched == last.matched &&
                         t.projected == last.projected && t.missing == last.missing;
@@ -160,29 +174,21 @@ int main(int argc, char** argv)
     out["repeat"] = repeat;
     out["pyramid_file_bytes"] = std::filesystem::file_size(pyramid_path);
     out["pyramid_write_seconds"] = write_seconds;
-    out["median_seconds"] = {{"detector_pyramid_build", bench::median(build)},
-                             {"detector_from_saved_pyramid", bench::median(load)},
-                             {"registration", bench::median(registration)},
-                             {"resampling", bench::median(resampling)},
-                             {"extraction", bench::median(extraction)},
-                             {"detect_copy_total", bench::median(total)}};
-    out["detection_over_build"] = bench::median(total) / bench::median(build);
-    out["median_seconds_later_suspect"] = {{"registration", bench::median(later_registration)},
-                                           {"resampling", bench::median(later_resampling)},
-                                           {"extraction", bench::median(later_extraction)},
-                                           {"detect_copy_total", bench::median(later_total)}};
-    out["later_suspect_over_build"] = bench::median(later_total) / bench::median(build);
+    out["median_seconds"] = first.medians();
+    out["median_seconds"]["detector_pyramid_build"] = bench::median(build);
+    out["median_seconds"]["detector_from_saved_pyramid"] = bench::median(load);
+    out["detection_over_build"] = bench::median(first.total) / bench::median(build);
+    out["median_seconds_later_suspect"] = later.medians();
+    out["later_suspect_over_build"] = bench::median(later.total) / bench::median(build);
     out["later_suspect_p_value"] = later_p;
     out["jobs"] = jobs;
     if (jobs > 1) {
-      out["median_seconds_threaded"] = {{"registration", bench::median(registration_threaded)},
-                                        {"resampling", bench::median(resampling_threaded)},
-                                        {"extraction", bench::median(extraction_threaded)},
-                                        {"detect_copy_total", bench::median(total_threaded)}};
-      out["registration_serial_over_threaded"] = bench::median(registration) / bench::median(registration_threaded);
-      out["resampling_serial_over_threaded"] = bench::median(resampling) / bench::median(resampling_threaded);
-      out["extraction_serial_over_threaded"] = bench::median(extraction) / bench::median(extraction_threaded);
-      out["threaded_detection_over_build"] = bench::median(total_threaded) / bench::median(build);
+      out["median_seconds_threaded"] = threaded_first.medians();
+      auto ratio = [](const std::vector<double>& a, const std::vector<double>& b) { return bench::median(a) / bench::median(b); };
+      out["registration_serial_over_threaded"] = ratio(first.registration, threaded_first.registration);
+      out["resampling_serial_over_threaded"] = ratio(first.resampling, threaded_first.resampling);
+      out["extraction_serial_over_threaded"] = ratio(first.extraction, threaded_first.extraction);
+      out["threaded_detection_over_build"] = ratio(threaded_first.total, build);
       out["threaded_same_result"] = threaded_same;
     }
     out["heap_reuse"] = heap_reuse;
